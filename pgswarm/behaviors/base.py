@@ -1,0 +1,42 @@
+"""The contract between the executive and behaviours.
+
+The executive's Execute(behaviour, parameters, criteria) is incremental: each agent tick calls
+:meth:`Behavior.tick` once, which advances the behaviour by one control period and never blocks.
+A tick that returns :attr:`Status.SUCCESS` reports one success event (for collect(): one brick
+delivered); the executive turns it into a success token. A behaviour keeps working across
+successes until the executive stops calling it (its action is complete or the agent switched).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from enum import Enum
+from typing import Protocol
+
+__all__ = ["Behavior", "BehaviorFactory", "Status"]
+
+
+class Status(Enum):
+    """Outcome of one behaviour tick."""
+
+    RUNNING = "running"
+    SUCCESS = "success"
+    FAILURE = "failure"
+
+
+class Behavior(Protocol):
+    """One running behaviour of one robot."""
+
+    name: str
+
+    def tick(self) -> Status:
+        """Advance by one control period; SUCCESS reports one success event."""
+        ...
+
+    def stop(self) -> None:
+        """The executive no longer runs this behaviour: leave the robot in a safe state."""
+        ...
+
+
+BehaviorFactory = Callable[[str, Mapping[str, str]], Behavior]
+"""Makes a behaviour bound to one robot's skills: ``factory(name, parameters)``."""
