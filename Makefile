@@ -12,7 +12,6 @@ export OMP_NUM_THREADS ?= 1
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --upgrade pip
 	# torch pinned: on these machines pip takes the local CPU wheel; an unpinned torch pulls CUDA.
 	$(BIN)/pip install "torch==2.13.0"
 	$(BIN)/pip install -e ".[dev]"

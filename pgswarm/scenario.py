@@ -91,6 +91,21 @@ class TagSpec:
     facing: tuple[float, float]
     size: float
 
+    def frame(self) -> np.ndarray:
+        """(3, 3) rotation world <- tag: columns are the tag's x (right, seen from the front),
+        y (up) and z (out of the face, into the arena) axes, OpenCV's marker convention."""
+        normal = np.array([self.facing[0], self.facing[1], 0.0])
+        up = np.array([0.0, 0.0, 1.0])
+        right = np.cross(up, normal)
+        return np.stack([right, up, normal], axis=1)
+
+    def corners_world(self) -> np.ndarray:
+        """(4, 3) corners of the black square in the world [m], OpenCV's marker order seen from
+        the front: top-left, top-right, bottom-right, bottom-left."""
+        h = self.size / 2
+        local = np.array([[-h, h, 0.0], [h, h, 0.0], [h, -h, 0.0], [-h, -h, 0.0]])
+        return np.asarray(self.position) + local @ self.frame().T
+
 
 @dataclass(frozen=True)
 class SensorSpec:
@@ -283,7 +298,8 @@ class _Reader:
         bad = set(bricks) - set(BRICK_COLORS)
         if bad:
             raise self.fail(
-                f"{key}.bricks.{sorted(bad)[0]}", f"unknown colour; colours: {choices(BRICK_COLORS)}"
+                f"{key}.bricks.{sorted(bad)[0]}",
+                f"unknown colour; colours: {choices(BRICK_COLORS)}",
             )
         tags = []
         for i, tag in enumerate(spec.get("tags", []) or []):

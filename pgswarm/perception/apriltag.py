@@ -1,0 +1,84 @@
+"""AprilTag (tag36h11) detection with pupil-apriltags (AprilTag 3).
+
+Corners are returned in OpenCV's marker order, in the tag's own frame seen from the front:
+top-left, top-right, bottom-right, bottom-left. (pupil-apriltags reports top-right, top-left,
+bottom-left, bottom-right; the detector reorders them.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pgswarm.errors import PgswarmError
+
+__all__ = ["TagDetection", "TagDetector"]
+
+# pupil-apriltags corner k -> OpenCV marker corner order (TL, TR, BR, BL).
+_PUPIL_TO_OPENCV = (1, 0, 3, 2)
+
+
+@dataclass(frozen=True)
+class TagDetection:
+    """One detected tag. corners: (4, 2) [px], order TL, TR, BR, BL; center: (2,) [px]."""
+
+    tag_id: int
+    corners: np.ndarray
+    center: np.ndarray
+    decision_margin: float
+    hamming: int
+
+
+class TagDetector:
+    """A reusable tag36h11 detector.
+
+    quad_decimate: detect quads on an image decimated by this factor (1 = full resolution, best
+    for small tags); refine_edges: snap quad edges to strong gradients; threads: worker threads.
+    """
+
+    def __init__(
+        self,
+        family: str = "tag36h11",
+        quad_decimate: float = 1.0,
+        refine_edges: bool = True,
+        threads: int = 1,
+        max_hamming: int = 2,
+    ):
+        from pupil_apriltags import Detector  # lazy: keeps `import pgswarm.perception` light
+
+        if family != "tag36h11":
+            raise PgswarmError(f"tag family '{family}' is not supported; families: 'tag36h11'")
+        self.max_hamming = max_hamming
+        self._detector = Detector(
+            families=family,
+            nthreads=threads,
+            quad_decimate=quad_decimate,
+            refine_edges=int(refine_edges),
+        )
+
+    def detect(self, image: np.ndarray) -> list[TagDetection]:
+        """Detect tags. image: (H, W) uint8 grey or (H, W, 3) uint8 RGB -> detections by id."""
+        img = np.asarray(image)
+        if img.ndim == 3:
+            img = (img[..., :3] @ np.array([0.299, 0.587, 0.114])).astype(np.uint8)
+        if img.dtype != np.uint8 or img.ndim != 2:
+            raise PgswarmError(
+                f"tag detection needs a uint8 (H, W) or (H, W, 3) image, got {img.dtype} {img.shape}"
+            )
+        found = []
+        for r in self._detector.detect(np.ascontiguousarray(img)):
+            if r.hamming > self.max_hamming:
+                continue
+            corners = np.asarray(r.corners, dtype=float)[list(_PUPIL_TO_OPENCV)]
+            found.append(
+                TagDetection(
+                    tag_id=int(r.tag_id),
+                    corners=corners,
+                    center=np.asarray(r.center, dtype=float),
+                    decision_margin=float(r.decision_margin),
+                    hamming=int(r.hamming),
+                )
+            )
+        found.sort(key=lambda d: (d.tag_id, float(d.center[0]), float(d.center[1])))
+        return found
