@@ -1,0 +1,149 @@
+"""Planar localisation: an extended Kalman filter fusing wheel odometry with AprilTag pose fixes.
+
+State: (x [m], y [m], yaw [rad]) of the robot (base_footprint) in the world. Odometry enters as
+the body-frame increment between two odometry readings (what wheel encoders integrate); tag
+fixes enter as full planar pose measurements (:func:`~pgswarm.perception.extrinsics.
+robot_pose_from_camera` of a tag-based camera pose). Fixes whose Mahalanobis distance exceeds a
+chi-square gate are rejected as outliers (wrong tag decode, planar flip); when several
+consecutive rejected fixes agree with one another and the filter does not, the filter has lost
+track (wheel slip, a push) and re-initialises on them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LocalizationConfig", "PoseFilter", "relative_motion"]
+
+# chi-square, 3 degrees of freedom, 99.9 %.
+CHI2_3DOF_999 = 16.27
+
+
+def _wrap(a: float) -> float:
+    return float((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+def _compose(pose: np.ndarray, motion: np.ndarray) -> np.ndarray:
+    """Pose (x, y, yaw) moved by a body-frame increment (dx, dy, dyaw)."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    return np.array(
+        [
+            pose[0] + c * motion[0] - s * motion[1],
+            pose[1] + s * motion[0] + c * motion[1],
+            _wrap(pose[2] + motion[2]),
+        ]
+    )
+
+
+def relative_motion(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
+    """Body-frame increment between two odometry poses (x, y, yaw) -> (dx, dy, dyaw)."""
+    dx, dy = current[0] - previous[0], current[1] - previous[1]
+    c, s = np.cos(previous[2]), np.sin(previous[2])
+    return np.array([c * dx + s * dy, -s * dx + c * dy, _wrap(current[2] - previous[2])])
+
+
+@dataclass(frozen=True)
+class LocalizationConfig:
+    """Noise model. Odometry: std per metre travelled (translation [m/m], heading [rad/m]) and
+    per radian turned [rad/rad]; fixes: position std [m] and heading std [rad]."""
+
+    trans_per_m: float = 0.05
+    yaw_per_m: float = 0.1
+    yaw_per_rad: float = 0.1
+    floor_std: float = 1e-4
+    fix_position_std: float = 0.02
+    fix_yaw_std: float = np.radians(2.0)
+    gate: float = CHI2_3DOF_999
+    relocalise_after: int = 5
+    relocalise_spread: float = 0.05
+
+
+class PoseFilter:
+    """EKF over (x, y, yaw).
+
+    pose: (3,) initial estimate; std: (3,) its standard deviations [m, m, rad].
+    """
+
+    def __init__(
+        self,
+        pose: np.ndarray,
+        std: np.ndarray | None = None,
+        config: LocalizationConfig | None = None,
+    ):
+        self.config = config or LocalizationConfig()
+        self.mean = np.array(pose, dtype=float)
+        s = np.array([0.05, 0.05, 0.05]) if std is None else np.asarray(std, float)
+        self.cov = np.diag(s**2)
+        self.accepted = 0
+        self.rejected = 0
+        self._pending: list[np.ndarray] = []
+
+    def predict(self, motion: np.ndarray) -> None:
+        """Apply a body-frame odometry increment (dx [m], dy [m], dyaw [rad])."""
+        dx, dy, dth = (float(v) for v in motion)
+        th = self.mean[2]
+        c, s = np.cos(th), np.sin(th)
+        self.mean = _compose(self.mean, np.array([dx, dy, dth]))
+        # Rejected fixes waiting to confirm a relocalisation move along with the robot.
+        self._pending = [_compose(p, np.array([dx, dy, dth])) for p in self._pending]
+        f = np.array([[1.0, 0.0, -s * dx - c * dy], [0.0, 1.0, c * dx - s * dy], [0, 0, 1.0]])
+        g = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        cfg = self.config
+        dist = float(np.hypot(dx, dy))
+        q = np.diag(
+            [
+                (cfg.trans_per_m * dist) ** 2 + cfg.floor_std**2,
+                (cfg.trans_per_m * dist) ** 2 + cfg.floor_std**2,
+                (cfg.yaw_per_m * dist) ** 2 + (cfg.yaw_per_rad * abs(dth)) ** 2 + cfg.floor_std**2,
+            ]
+        )
+        self.cov = f @ self.cov @ f.T + g @ q @ g.T
+
+    def update(self, fix: np.ndarray, std: np.ndarray | None = None) -> bool:
+        """Fuse a planar pose fix (x, y, yaw); returns whether it was accepted.
+
+        std: (3,) its standard deviations, or the configured fix noise when None.
+        """
+        cfg = self.config
+        z = np.asarray(fix, dtype=float)
+        s_fix = (
+            np.array([cfg.fix_position_std, cfg.fix_position_std, cfg.fix_yaw_std])
+            if std is None
+            else np.asarray(std, float)
+        )
+        r = np.diag(s_fix**2)
+        innovation = z - self.mean
+        innovation[2] = _wrap(innovation[2])
+        s = self.cov + r
+        d2 = float(innovation @ np.linalg.solve(s, innovation))
+        if d2 > cfg.gate:
+            self.rejected += 1
+            self._pending.append(z)
+            self._maybe_relocalise(r)
+            return False
+        gain = self.cov @ np.linalg.inv(s)
+        self.mean = self.mean + gain @ innovation
+        self.mean[2] = _wrap(self.mean[2])
+        i_kh = np.eye(3) - gain
+        self.cov = i_kh @ self.cov @ i_kh.T + gain @ r @ gain.T  # Joseph form
+        self.accepted += 1
+        self._pending.clear()
+        return True
+
+    def _maybe_relocalise(self, r: np.ndarray) -> None:
+        cfg = self.config
+        if len(self._pending) < cfg.relocalise_after:
+            return
+        recent = np.array(self._pending[-cfg.relocalise_after :])
+        spread = np.max(np.linalg.norm(recent[:, :2] - recent[-1, :2], axis=1))
+        if spread <= cfg.relocalise_spread:
+            self.mean = recent[-1].copy()
+            self.cov = r.copy()
+            self._pending.clear()
+
+    @property
+    def std(self) -> np.ndarray:
+        """(3,) standard deviations of the estimate [m, m, rad]."""
+        return np.sqrt(np.diag(self.cov))
