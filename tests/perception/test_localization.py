@@ -92,7 +92,7 @@ def test_recovers_after_tags_are_occluded() -> None:
 
 
 def test_relocalises_after_being_moved() -> None:
-    truth, odom = _drive(30.0, seed=4)
+    truth, _ = _drive(30.0, seed=4)
     f = PoseFilter(truth[0], std=np.array([0.01, 0.01, 0.01]))
     kidnapped = truth[-1] + np.array([1.5, -1.0, 0.0])
     for _ in range(10):
