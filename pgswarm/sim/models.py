@@ -1,0 +1,147 @@
+"""Where the twin's MJCF models live, how to load them as specs, and the constants they encode.
+
+The models themselves are data: ``models/locobot_px100/locobot_px100.xml`` (the LoCoBot PX100,
+Kobuki base) and ``models/duplo/duplo_2x4.xml`` (a Duplo 2x4 brick); their READMEs give every
+number's source. This module hands them out as :class:`mujoco.MjSpec` objects so that a scene can
+be composed with ``frame.attach_body(spec.body("base"), prefix="r0/")`` and repeats, in Python,
+the few constants that code above the model needs (wheel geometry for twist -> wheel speeds,
+brick size, gripper range). A test checks each constant against the compiled model.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+
+from pgswarm.errors import ConfigError, choices
+
+__all__ = [
+    "ARM_JOINTS",
+    "ARM_VELOCITY_LIMIT",
+    "BRICK_COLORS",
+    "BRICK_HALF_SIZE",
+    "BRICK_MASS",
+    "BRICK_SCENE_XML",
+    "BRICK_XML",
+    "CAMERA_FOVY",
+    "CAMERA_RESOLUTION",
+    "GRIPPER_CLOSED",
+    "GRIPPER_OPEN",
+    "MODELS_DIR",
+    "ROBOT_SCENE_XML",
+    "ROBOT_XML",
+    "WHEEL_RADIUS",
+    "WHEEL_SEPARATION",
+    "ModelError",
+    "brick_spec",
+    "robot_spec",
+    "wheel_speeds",
+]
+
+MODELS_DIR: Path = Path(__file__).resolve().parents[2] / "models"
+"""The repository's ``models/`` folder (one sub-folder per asset)."""
+
+ROBOT_XML: Path = MODELS_DIR / "locobot_px100" / "locobot_px100.xml"
+ROBOT_SCENE_XML: Path = MODELS_DIR / "locobot_px100" / "scene.xml"
+BRICK_XML: Path = MODELS_DIR / "duplo" / "duplo_2x4.xml"
+BRICK_SCENE_XML: Path = MODELS_DIR / "duplo" / "scene.xml"
+
+WHEEL_RADIUS: float = 0.035
+"""Drive wheel radius [m] (Kobuki)."""
+WHEEL_SEPARATION: float = 0.23
+"""Distance between the drive wheels' contact points [m] (Kobuki, wheels at y = +-0.115)."""
+
+ARM_JOINTS: tuple[str, ...] = ("waist", "shoulder", "elbow", "wrist_angle")
+"""The PX100 arm's joints, base to tip; each has a position actuator of the same name."""
+ARM_VELOCITY_LIMIT: float = math.pi
+"""URDF velocity limit of every arm joint and of pan/tilt [rad/s]. MuJoCo does not enforce
+joint velocity limits: whoever streams position targets rate-limits them to this."""
+
+GRIPPER_OPEN: float = 0.037
+"""``gripper`` actuator target for fully open [m] (left finger position; opening 74 mm)."""
+GRIPPER_CLOSED: float = 0.015
+"""``gripper`` actuator target for fully closed [m] (opening 30 mm)."""
+
+CAMERA_FOVY: float = 42.0
+"""Vertical field of view of the ``camera`` [deg] (RealSense D435 colour stream)."""
+CAMERA_RESOLUTION: tuple[int, int] = (640, 480)
+"""Default (width, height) of the ``camera`` [px]."""
+
+BRICK_COLORS: tuple[str, ...] = ("red", "yellow", "green", "white")
+"""Materials defined in the brick model; :func:`brick_spec` picks one."""
+BRICK_HALF_SIZE: tuple[float, float, float] = (0.0159, 0.0318, 0.0096)
+"""Half-sizes of the brick's collision box (x, y, z) [m]: 31.8 x 63.6 x 19.2 mm."""
+BRICK_MASS: float = 0.0123
+"""Mass of one 2x4 brick [kg]."""
+
+
+class ModelError(ConfigError):
+    """A model was asked for with a bad option (unknown colour, bad camera resolution)."""
+
+
+def robot_spec(*, camera_resolution: tuple[int, int] = CAMERA_RESOLUTION) -> mujoco.MjSpec:
+    """Load the LoCoBot PX100 as a fresh, uncompiled spec.
+
+    Args:
+        camera_resolution: (width, height) of the ``camera`` [px]. The scene that renders it
+            must allow an offscreen buffer at least this large (``visual.global.offwidth``).
+
+    Returns:
+        A new :class:`mujoco.MjSpec` whose top-level body is ``base`` (freejoint ``base_free``).
+
+    Raises:
+        ModelError: if the resolution is not two positive integers.
+    """
+    width, height = camera_resolution
+    if not (isinstance(width, int) and isinstance(height, int) and width > 0 and height > 0):
+        raise ModelError(
+            f"camera_resolution must be two positive integers (width, height), got "
+            f"{camera_resolution!r}",
+            ROBOT_XML,
+            "camera.resolution",
+        )
+    spec = mujoco.MjSpec.from_file(str(ROBOT_XML))
+    spec.camera("camera").resolution = [width, height]
+    return spec
+
+
+def brick_spec(color: str = "red") -> mujoco.MjSpec:
+    """Load one Duplo 2x4 brick as a fresh, uncompiled spec, coloured ``color``.
+
+    Args:
+        color: one of :data:`BRICK_COLORS`.
+
+    Returns:
+        A new :class:`mujoco.MjSpec` whose body ``brick`` (freejoint ``brick_free``) has every
+        geom, collision box and visual studs, in material ``color``.
+
+    Raises:
+        ModelError: if ``color`` is not one of :data:`BRICK_COLORS`.
+    """
+    if color not in BRICK_COLORS:
+        raise ModelError(
+            f"unknown brick colour {color!r}; colours: {choices(BRICK_COLORS)}",
+            BRICK_XML,
+            "material",
+        )
+    spec = mujoco.MjSpec.from_file(str(BRICK_XML))
+    for geom in spec.geoms:
+        geom.material = color
+    return spec
+
+
+def wheel_speeds(linear: float, angular: float) -> tuple[float, float]:
+    """Wheel angular velocities that realise a base twist (differential drive, no slip).
+
+    Args:
+        linear: forward speed of the base [m/s].
+        angular: yaw rate of the base, counter-clockwise seen from above [rad/s].
+
+    Returns:
+        (left, right) wheel speeds [rad/s], the targets of the ``left_wheel`` and
+        ``right_wheel`` velocity actuators.
+    """
+    half = 0.5 * WHEEL_SEPARATION * angular
+    return (linear - half) / WHEEL_RADIUS, (linear + half) / WHEEL_RADIUS
