@@ -1,6 +1,32 @@
-"""The MuJoCo digital twin: models, scene composition, stepping. The only package that imports
-mujoco for the world."""
+"""The MuJoCo digital twin: models, arena, scene composition, stepping and rendering. The only
+package that imports mujoco for the world."""
 
+from pgswarm.sim.arena import ArenaOptions, arena_spec
 from pgswarm.sim.models import BRICK_XML, ROBOT_XML, ModelError, brick_spec, robot_spec
+from pgswarm.sim.placement import Placement, place
+from pgswarm.sim.render import Renderer, camera_matrix, project
+from pgswarm.sim.scene import BrickIndex, RobotIndex, Scene, SceneOptions, build_scene
+from pgswarm.sim.tags import tag_image, tag_map, write_tag_map
 
-__all__ = ["BRICK_XML", "ROBOT_XML", "ModelError", "brick_spec", "robot_spec"]
+__all__ = [
+    "BRICK_XML",
+    "ROBOT_XML",
+    "ArenaOptions",
+    "BrickIndex",
+    "ModelError",
+    "Placement",
+    "Renderer",
+    "RobotIndex",
+    "Scene",
+    "SceneOptions",
+    "arena_spec",
+    "brick_spec",
+    "build_scene",
+    "camera_matrix",
+    "place",
+    "project",
+    "robot_spec",
+    "tag_image",
+    "tag_map",
+    "write_tag_map",
+]

@@ -1,0 +1,93 @@
+"""Robot camera renders: an arena tag is seen where the tag map, projected through the camera,
+says it is (detected with pupil_apriltags in a 320 x 240 EGL frame, shadows off)."""
+
+from __future__ import annotations
+
+import math
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco
+import numpy as np
+import pupil_apriltags
+import pytest
+
+from pgswarm.errors import PgswarmError
+from pgswarm.scenario import load_scenario
+from pgswarm.sim.render import Renderer, camera_matrix, project
+from pgswarm.sim.scene import Scene, build_scene
+from pgswarm.sim.tags import PUPIL_TO_MAP, TAG_FAMILY, tag_corners
+
+LAYOUT = load_scenario("brick_layering").layout("physical")
+LARGE = load_scenario("two_walls").layout("large")
+WIDTH, HEIGHT = 320, 240
+
+
+def _pose_robot(scene: Scene, x: float, y: float, yaw: float, tilt: float) -> None:
+    robot = scene.robots["r0"]
+    adr = robot.free_qpos
+    scene.data.qpos[adr : adr + 7] = [x, y, 0, math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+    scene.data.qpos[robot.joints["tilt"]] = tilt
+    scene.data.qpos[robot.joints["pan"]] = 0.0
+    mujoco.mj_forward(scene.model, scene.data)
+
+
+@pytest.fixture(scope="module")
+def renderer_and_scene():
+    scene = build_scene(LAYOUT, robots=1, bricks={"red": 2}, seed=0)
+    with Renderer(scene.model, WIDTH, HEIGHT) as renderer:
+        yield renderer, scene
+
+
+def test_large_layout_tag_is_seen_where_the_map_says() -> None:
+    scene = build_scene(LARGE, robots=1, bricks={}, seed=0)
+    with Renderer(scene.model, WIDTH, HEIGHT) as renderer:
+        _pose_robot(scene, 2.5, -3.6, math.atan2(-1.4, 1.0), tilt=0.2)
+        _check_tag(renderer, scene, LARGE, tag_id=2)
+
+
+@pytest.mark.parametrize(
+    ("tag_id", "x", "y", "yaw"),
+    [(1, 0.25, 0.1, 0.0), (0, -0.6, -0.1, math.pi / 2), (3, -0.3, -0.2, math.pi)],
+)
+def test_robot_camera_sees_the_tag_where_the_map_says(renderer_and_scene, tag_id, x, y, yaw):
+    renderer, scene = renderer_and_scene
+    _pose_robot(scene, x, y, yaw, tilt=0.3)
+    _check_tag(renderer, scene, LAYOUT, tag_id)
+
+
+def _check_tag(renderer: Renderer, scene: Scene, layout, tag_id: int) -> None:
+    image = renderer.rgb(scene.data, scene.robots["r0"].camera)
+    assert image.shape == (HEIGHT, WIDTH, 3) and image.dtype == np.uint8
+    gray = np.ascontiguousarray(image.mean(axis=2).astype(np.uint8))
+    detections = pupil_apriltags.Detector(families=TAG_FAMILY).detect(gray)
+    assert [d.tag_id for d in detections] == [tag_id]
+    tag = next(t for t in layout.tags if t.id == tag_id)
+    expected = project(scene.model, scene.data, "r0/camera", tag_corners(tag), WIDTH, HEIGHT)
+    seen = detections[0].corners[list(PUPIL_TO_MAP)]
+    assert np.abs(seen - expected).max() < 1.5, (seen, expected)
+    side = np.linalg.norm(expected[1] - expected[0])
+    assert side > 17, "tag too small to be a fair check"
+
+
+def test_projection_matches_the_camera_model(renderer_and_scene) -> None:
+    renderer, scene = renderer_and_scene
+    _pose_robot(scene, 0.0, 0.0, 0.0, tilt=0.3)
+    cam = scene.robots["r0"].camera
+    k = camera_matrix(scene.model, cam, WIDTH, HEIGHT)
+    assert k[0, 0] == pytest.approx(HEIGHT / 2 / math.tan(math.radians(21)))
+    centre = scene.data.cam_xpos[cam]
+    forward = -scene.data.cam_xmat[cam].reshape(3, 3)[:, 2]
+    uv = project(
+        scene.model, scene.data, cam, np.array([centre + forward, centre - forward]), WIDTH, HEIGHT
+    )
+    assert np.allclose(uv[0], [WIDTH / 2, HEIGHT / 2]) and np.all(np.isnan(uv[1]))
+    # Depth along the optical axis to the wall ahead (east wall face, x = 1.2; below its top).
+    depth = renderer.depth(scene.data, cam)
+    assert depth.shape == (HEIGHT, WIDTH)
+    ahead = (1.2 - centre[0]) / forward[0]
+    assert 0 < (centre + ahead * forward)[2] < LAYOUT.wall_height
+    assert depth[HEIGHT // 2, WIDTH // 2] == pytest.approx(ahead, abs=0.01)
+    with pytest.raises(PgswarmError, match="no camera 'r9/camera'"):
+        renderer.rgb(scene.data, "r9/camera")
