@@ -1,0 +1,104 @@
+"""``pgswarm demo``: plan the default scenario (Brick Layering) and the paper's replans.
+
+Until the worlds exist this prints the shared plan every robot computes, then the paper's
+adaptability experiment: after plan step 2, 3 or 4 the red layer is taken out of area1 and each
+robot replans from the observed state, prepending the actions that clear the rows in front.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pgswarm.planning import Atom, ParallelPlan, PlanningProblem
+
+__all__ = ["adaptability_state", "register", "run_demo"]
+
+DEFAULT_SCENARIO = "brick_layering"
+REMOVAL_STEPS = (2, 3, 4)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``demo`` subcommand."""
+    p = subparsers.add_parser(
+        "demo",
+        help="plan Brick Layering and show the paper's adaptability replans",
+        description=(
+            "Plan a scenario with the shared GraphPlan planner and print the plan step by step "
+            "(one swarm group per parallel action); for Brick Layering also replan after the "
+            "red layer is removed following step 2, 3 or 4 (the paper's experiment 3)."
+        ),
+    )
+    p.add_argument(
+        "--scenario", default=DEFAULT_SCENARIO, help=f"scenario name (default {DEFAULT_SCENARIO})"
+    )
+    p.set_defaults(func=run_demo)
+
+
+def _lines(steps: Iterable[Iterable[object]], indent: str = "  ") -> list[str]:
+    out = []
+    for i, step in enumerate(steps):
+        acts = [str(a) for a in step]
+        groups = f"   [{len(acts)} groups]" if len(acts) > 1 else ""
+        out.append(f"{indent}step {i + 1}: " + "  ".join(acts) + groups)
+    return out
+
+
+def adaptability_state(
+    problem: PlanningProblem, plan: ParallelPlan, after_step: int
+) -> frozenset[Atom]:
+    """The Brick Layering state after ``after_step`` steps of ``plan`` with area1 cleared.
+
+    The plan's effects are applied from the initial state, then every (area1-contains X) is
+    made false and (area1-empty) true, as when the red bricks go back to the field.
+    """
+    from pgswarm.planning import Atom, instantiate
+
+    state = frozenset(problem.initial)
+    for step in plan.steps[:after_step]:
+        grounded = [instantiate(problem, a) for a in step.actions]
+        deleted = frozenset().union(*(g.delete for g in grounded if g is not None))
+        added = frozenset().union(*(g.add for g in grounded if g is not None))
+        state = (state - deleted) | added
+    kept = frozenset(a for a in state if a.predicate != "area1-contains")
+    return kept | {Atom("area1-empty")}
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    """Print the scenario's plan and, for Brick Layering, the adaptability replans."""
+    from pgswarm.planning import load_problem, make_plan
+    from pgswarm.scenario import load_scenario
+
+    scenario = load_scenario(getattr(args, "scenario", DEFAULT_SCENARIO))
+    problem = load_problem(scenario.domain_path, scenario.problem_path)
+    plan = make_plan(problem)
+    print(f"Scenario {scenario.name}: {scenario.summary}")
+    print(
+        f"\nEvery robot plans {problem.name} independently and gets the same {len(plan)}-step "
+        f"plan ({plan.info['time_s'] * 1e3:.1f} ms, GraphPlan, step-optimal):"
+    )
+    print("\n".join(_lines(plan.steps)))
+    if "area1-contains" not in problem.domain.predicates:
+        return 0
+    print(
+        "\nAdaptability (paper, experiment 3): the red layer is removed from area1 after a "
+        "step;\nthe sensor tells the robots, and each replans from what it now knows:"
+    )
+    for k in REMOVAL_STEPS:
+        state = adaptability_state(problem, plan, k)
+        replan = make_plan(problem.with_initial(state))
+        tail = replan.steps[len(replan) - len(plan) :] if len(replan) >= len(plan) else ()
+        prefix = replan.steps[: len(replan) - len(plan)]
+        keeps = tuple(tail) == plan.steps
+        print(
+            f"\n after step {k}: {len(replan)} steps ({replan.info['time_s'] * 1e3:.1f} ms); "
+            + (
+                f"prepends {' '.join(str(s) for s in prefix)} to the original plan"
+                if keeps
+                else "a different plan"
+            )
+        )
+        print("\n".join(_lines(replan.steps, "    ")))
+    return 0

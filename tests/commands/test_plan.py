@@ -1,0 +1,79 @@
+"""``pgswarm plan``: text and JSON output, --scenario, exit codes 0 / 1 / 2."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pgswarm.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "planning" / "data"
+BRICK = ROOT / "scenarios" / "brick_layering"
+
+
+def test_text_output_one_line_per_step(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(
+        [
+            "plan",
+            str(ROOT / "scenarios/two_walls/domain.pddl"),
+            str(ROOT / "scenarios/two_walls/problem.pddl"),
+        ]
+    )
+    out = capsys.readouterr()
+    assert code == 0
+    assert out.out.splitlines() == [
+        "1: (fill-north1 red-brick)  (fill-south1 green-brick)",
+        "2: (fill-north2 yellow-brick)  (fill-south2 white-brick)",
+    ]
+    assert "2 steps, 4 actions" in out.err
+
+
+def test_json_output(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["plan", str(BRICK / "domain.pddl"), str(BRICK / "problem.pddl"), "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert data["steps"] == [
+        ["(fill-area1 red-brick)"],
+        ["(fill-area2 yellow-brick)"],
+        ["(fill-area3 green-brick)"],
+        ["(fill-area4 white-brick)"],
+    ]
+    assert data["length"] == 4 and data["planner"] == "graphplan" and data["solvable"] is True
+    assert data["time_s"] >= 0
+
+
+def test_scenario_option_and_its_problems(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", "--scenario", "brick_layering", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["length"] == 4
+    assert main(["plan", "--scenario", "brick_layering", "after_step2", "--json"]) == 0
+    steps = json.loads(capsys.readouterr().out)["steps"]
+    assert steps[0] == ["(empty-area2 yellow-brick)"] and len(steps) == 5
+    assert (
+        main(["plan", "--scenario", "brick_layering", str(BRICK / "problems/after_step3.pddl")])
+        == 0
+    )
+    assert capsys.readouterr().out.splitlines()[0] == "1: (empty-area3 green-brick)"
+
+
+def test_unsolvable_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["plan", str(DATA / "pigeonhole-domain.pddl"), str(DATA / "pigeonhole-3in2.pddl")]
+    assert main(args) == 2
+    assert "unsolvable" in capsys.readouterr().err
+    assert main([*args, "--json"]) == 2
+    data = json.loads(capsys.readouterr().out)
+    assert data["solvable"] is False and data["steps"] is None and "termination" in data["reason"]
+
+
+def test_bad_input_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
+    bad = DATA / "bad" / "undefined-object-problem.pddl"
+    assert main(["plan", str(DATA / "gripper-domain.pddl"), str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "undefined-object-problem.pddl:5" in err and "ball9" in err
+    assert main(["plan", str(DATA / "gripper-domain.pddl")]) == 1
+    assert "expected DOMAIN PROBLEM" in capsys.readouterr().err
+    assert main(["plan", "--scenario", "brick_layering", "nope"]) == 1
+    assert "after_step2" in capsys.readouterr().err
+    assert main(["plan", "--scenario", "no_such_scenario"]) == 1

@@ -1,0 +1,4 @@
+(define (domain oops)
+  (:requirements :strips
+                 :conditional-effects)
+  (:predicates (p)))

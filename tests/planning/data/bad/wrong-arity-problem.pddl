@@ -1,0 +1,5 @@
+(define (problem oops) (:domain gripper)
+  (:objects rooma roomb - room ball1 - ball left right - gripper)
+  (:init (at-robby rooma) (free left)
+         (at ball1))
+  (:goal (at ball1 roomb)))

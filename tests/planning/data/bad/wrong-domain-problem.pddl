@@ -1,0 +1,5 @@
+(define (problem oops)
+  (:domain blocksworld)
+  (:objects rooma - room)
+  (:init)
+  (:goal (at-robby rooma)))
