@@ -11,7 +11,96 @@ planning:
   problem: problem.pddl
 
 # M_act and M_pred (the executive owns and validates this section).
-mappings: {}
+mappings:
+  # PDDL object -> world name (what behaviours and the sensor call the bricks).
+  objects: {red-brick: red, yellow-brick: yellow, green-brick: green, white-brick: white}
+  # M_act: action schema -> behaviour, parameters, completion criterion.
+  actions:
+    fill-area1:
+      behavior: collect
+      params: {item: "?item", source: field, destination: area1}
+      complete_when: "count(fill-area1 ?item) >= size(area1)"
+    empty-area1:
+      behavior: collect
+      params: {item: "?item", source: area1, destination: field}
+      complete_when: "count(empty-area1 ?item) >= size(area1)"
+    fill-area2:
+      behavior: collect
+      params: {item: "?item", source: field, destination: area2}
+      complete_when: "count(fill-area2 ?item) >= size(area2)"
+    empty-area2:
+      behavior: collect
+      params: {item: "?item", source: area2, destination: field}
+      complete_when: "count(empty-area2 ?item) >= size(area2)"
+    fill-area3:
+      behavior: collect
+      params: {item: "?item", source: field, destination: area3}
+      complete_when: "count(fill-area3 ?item) >= size(area3)"
+    empty-area3:
+      behavior: collect
+      params: {item: "?item", source: area3, destination: field}
+      complete_when: "count(empty-area3 ?item) >= size(area3)"
+    fill-area4:
+      behavior: collect
+      params: {item: "?item", source: field, destination: area4}
+      complete_when: "count(fill-area4 ?item) >= size(area4)"
+    empty-area4:
+      behavior: collect
+      params: {item: "?item", source: area4, destination: field}
+      complete_when: "count(empty-area4 ?item) >= size(area4)"
+  # M_pred: predicate -> expression over this epoch's token counts, the plan's initial
+  # state (init) and fresh external sensor reports. A predicate keeps its initial value
+  # until the action that changes it is complete (hysteresis), so a half-filled area
+  # does not trigger a replan; see pgswarm/executive/README.md.
+  predicates:
+    area1-empty: >-
+      if(sensed(area1),
+           if(init(area1-empty), sensor(area1) < size(area1), sensor(area1) == 0),
+           if(init(area1-empty), count(fill-area1 *) - count(empty-area1 *) < size(area1),
+             size(area1) + count(fill-area1 *) - count(empty-area1 *) <= 0))
+    area1-contains: >-
+      if(sensed(area1),
+           if(init(area1-contains ?item), sensor(area1, ?item) > 0,
+              sensor(area1, ?item) >= size(area1)),
+           if(init(area1-contains ?item),
+             size(area1) + count(fill-area1 ?item) - count(empty-area1 ?item) > 0,
+             count(fill-area1 ?item) - count(empty-area1 ?item) >= size(area1)))
+    area2-empty: >-
+      if(sensed(area2),
+           if(init(area2-empty), sensor(area2) < size(area2), sensor(area2) == 0),
+           if(init(area2-empty), count(fill-area2 *) - count(empty-area2 *) < size(area2),
+             size(area2) + count(fill-area2 *) - count(empty-area2 *) <= 0))
+    area2-contains: >-
+      if(sensed(area2),
+           if(init(area2-contains ?item), sensor(area2, ?item) > 0,
+              sensor(area2, ?item) >= size(area2)),
+           if(init(area2-contains ?item),
+             size(area2) + count(fill-area2 ?item) - count(empty-area2 ?item) > 0,
+             count(fill-area2 ?item) - count(empty-area2 ?item) >= size(area2)))
+    area3-empty: >-
+      if(sensed(area3),
+           if(init(area3-empty), sensor(area3) < size(area3), sensor(area3) == 0),
+           if(init(area3-empty), count(fill-area3 *) - count(empty-area3 *) < size(area3),
+             size(area3) + count(fill-area3 *) - count(empty-area3 *) <= 0))
+    area3-contains: >-
+      if(sensed(area3),
+           if(init(area3-contains ?item), sensor(area3, ?item) > 0,
+              sensor(area3, ?item) >= size(area3)),
+           if(init(area3-contains ?item),
+             size(area3) + count(fill-area3 ?item) - count(empty-area3 ?item) > 0,
+             count(fill-area3 ?item) - count(empty-area3 ?item) >= size(area3)))
+    area4-empty: >-
+      if(sensed(area4),
+           if(init(area4-empty), sensor(area4) < size(area4), sensor(area4) == 0),
+           if(init(area4-empty), count(fill-area4 *) - count(empty-area4 *) < size(area4),
+             size(area4) + count(fill-area4 *) - count(empty-area4 *) <= 0))
+    area4-contains: >-
+      if(sensed(area4),
+           if(init(area4-contains ?item), sensor(area4, ?item) > 0,
+              sensor(area4, ?item) >= size(area4)),
+           if(init(area4-contains ?item),
+             size(area4) + count(fill-area4 ?item) - count(empty-area4 ?item) > 0,
+             count(fill-area4 ?item) - count(empty-area4 ?item) >= size(area4)))
 
 default_layout: physical
 layouts:
@@ -51,4 +140,4 @@ layouts:
       - {id: 1, position: [5.00, 0.00, 0.15], facing: [-1, 0], size: 0.20}
       - {id: 2, position: [0.00, -4.00, 0.15], facing: [0, 1], size: 0.20}
       - {id: 3, position: [-5.00, 0.00, 0.15], facing: [1, 0], size: 0.20}
-    sensor: {position: [2.8, 3.6], range: 1.5}
+    sensor: {position: [0.0, 3.2], range: 2.5}

@@ -1,0 +1,193 @@
+"""Success tokens and the grow-only set that holds them.
+
+A :class:`Token` says "agent A succeeded once at action X while in plan epoch E". It is unique by
+(agent, serial): every agent numbers its own tokens 0, 1, 2, ... A :class:`TokenSet` is a
+grow-only set (a CRDT): merging two sets is their union, which is idempotent, commutative and
+associative, so the order in which gossip arrives never matters. Tokens are never forgotten; the
+executive counts only the tokens of the epochs it cares about (see ``pgswarm.executive.epochs``).
+
+For bounded gossip a set summarises itself as a :data:`Digest` (a version vector): for each
+origin agent, the length of the contiguous prefix of serials held (0..prefix-1) plus the few
+serials held beyond a gap. A neighbour that knows our digest sends only what we lack
+(:meth:`TokenSet.missing`), never the whole history.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Mapping
+from typing import NamedTuple
+
+__all__ = ["Digest", "Token", "TokenSet"]
+
+
+class Token(NamedTuple):
+    """One success event.
+
+    agent: id of the agent that succeeded; serial: its own running number (0, 1, ...);
+    epoch: id of the plan epoch it was in; action: the ground action in PDDL text,
+    e.g. ``"(fill-area1 red-brick)"``.
+    """
+
+    agent: str
+    serial: int
+    epoch: str
+    action: str
+
+
+Digest = Mapping[str, tuple[int, frozenset[int]]]
+"""What a token set holds, per origin agent: (contiguous prefix length, serials beyond it).
+
+A digest handed out by :meth:`TokenSet.digest` is a snapshot: it is never mutated afterwards,
+so it can be shared by reference in messages and compared by identity.
+"""
+
+_EMPTY: frozenset[int] = frozenset()
+
+
+class TokenSet:
+    """A grow-only set of tokens with incremental per-(epoch, action) counts.
+
+    Counting is O(1); adding is O(1) amortised. ``version`` increases by one for every token
+    that was new, so callers can cache anything derived from the set.
+    """
+
+    __slots__ = ("_by_agent", "_counts", "_digest", "_digest_version", "_prefix", "version")
+
+    def __init__(self, tokens: Iterable[Token] = ()) -> None:
+        self._by_agent: dict[str, dict[int, Token]] = {}
+        self._prefix: dict[str, int] = {}
+        self._counts: dict[tuple[str, str], int] = {}
+        self._digest: Digest = {}
+        self._digest_version = -1
+        self.version = 0
+        self.update(tokens)
+
+    def add(self, token: Token) -> bool:
+        """Add one token; True when it was new."""
+        own = self._by_agent.get(token.agent)
+        if own is None:
+            own = self._by_agent[token.agent] = {}
+            self._prefix[token.agent] = 0
+        if token.serial in own:
+            return False
+        own[token.serial] = token
+        prefix = self._prefix[token.agent]
+        while prefix in own:
+            prefix += 1
+        self._prefix[token.agent] = prefix
+        key = (token.epoch, token.action)
+        self._counts[key] = self._counts.get(key, 0) + 1
+        self.version += 1
+        return True
+
+    def update(self, tokens: Iterable[Token]) -> list[Token]:
+        """Add many tokens; returns those that were new, in the order given."""
+        new: list[Token] = []
+        by_agent = self._by_agent
+        for t in tokens:
+            own = by_agent.get(t.agent)
+            if own is not None and t.serial in own:
+                continue  # fast path: a duplicate (most gossip is)
+            if self.add(t):
+                new.append(t)
+        return new
+
+    def union(self, other: TokenSet) -> TokenSet:
+        """A new set holding the tokens of both (the merge of the CRDT)."""
+        out = TokenSet(self)
+        out.update(other)
+        return out
+
+    def count(self, epoch: str, action: str) -> int:
+        """Number of tokens for ``action`` (PDDL text) produced in ``epoch``."""
+        return self._counts.get((epoch, action), 0)
+
+    def counts(self) -> dict[tuple[str, str], int]:
+        """A copy of every (epoch, action) -> count."""
+        return dict(self._counts)
+
+    def held_by(self, agent: str) -> int:
+        """Number of tokens of origin ``agent`` held."""
+        own = self._by_agent.get(agent)
+        return 0 if own is None else len(own)
+
+    def next_serial(self, agent: str) -> int:
+        """The serial that ``agent``'s next own token gets (one past the highest held)."""
+        own = self._by_agent.get(agent)
+        return 0 if not own else max(own) + 1
+
+    def digest(self) -> Digest:
+        """A snapshot of what this set holds (see :data:`Digest`); cached until the set grows."""
+        if self._digest_version != self.version:
+            snapshot: dict[str, tuple[int, frozenset[int]]] = {}
+            for agent, own in self._by_agent.items():
+                prefix = self._prefix[agent]
+                extra = _EMPTY if len(own) == prefix else frozenset(s for s in own if s > prefix)
+                snapshot[agent] = (prefix, extra)
+            self._digest = snapshot
+            self._digest_version = self.version
+        return self._digest
+
+    def missing(self, digest: Digest, limit: int, start: int = 0) -> list[Token]:
+        """Up to ``limit`` tokens held here that a set with ``digest`` lacks.
+
+        start: rotates the order in which origin agents are visited (callers pass a tick
+        number so that several neighbours do not all send the same tokens). Within an origin,
+        tokens come in serial order, so a receiver's contiguous prefix grows.
+        """
+        out: list[Token] = []
+        if limit <= 0:
+            return out
+        # Only origins whose digest entries differ can hold something the other lacks.
+        agents = [a for a, entry in self.digest().items() if digest.get(a) != entry]
+        n = len(agents)
+        for i in range(n):
+            agent = agents[(start + i) % n]
+            own = self._by_agent[agent]
+            prefix, extra = digest.get(agent, (0, _EMPTY))
+            mine = self._prefix[agent]
+            if len(own) == mine:  # no gaps here: we hold exactly 0..mine-1
+                candidates: Iterable[int] = range(prefix, mine)
+            else:
+                candidates = sorted(s for s in own if s >= prefix)
+            for serial in candidates:
+                if serial in extra:
+                    continue
+                out.append(own[serial])
+                if len(out) >= limit:
+                    return out
+        return out
+
+    def lacks_from(self, digest: Digest) -> bool:
+        """Whether a set with ``digest`` lacks at least one token held here."""
+        for agent, own in self._by_agent.items():
+            prefix, extra = digest.get(agent, (0, _EMPTY))
+            mine = self._prefix[agent]
+            if len(own) == mine:  # no gaps here: we hold exactly 0..mine-1
+                if mine <= prefix:
+                    continue
+                if mine - prefix > len(extra) or any(s not in extra for s in range(prefix, mine)):
+                    return True
+            elif any(s >= prefix and s not in extra for s in own):
+                return True
+        return False
+
+    def __contains__(self, token: object) -> bool:
+        if not isinstance(token, Token):
+            return False
+        own = self._by_agent.get(token.agent)
+        return own is not None and own.get(token.serial) == token
+
+    def __iter__(self) -> Iterator[Token]:
+        for own in self._by_agent.values():
+            yield from own.values()
+
+    def __len__(self) -> int:
+        return sum(len(own) for own in self._by_agent.values())
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TokenSet):
+            return NotImplemented
+        return len(self) == len(other) and all(t in other for t in self)
+
+    __hash__ = None  # type: ignore[assignment]

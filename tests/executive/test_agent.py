@@ -1,0 +1,252 @@
+"""The decentralized agent loop on a scripted toy world (tests/executive/toy_swarm.py)."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import pytest
+
+from pgswarm.comms.radio import Radio
+from pgswarm.errors import ConfigError
+from pgswarm.executive import Agent, EventLog, SwarmProgram, root_epoch, state_text
+from pgswarm.executive.mappings import Mappings
+from pgswarm.scenario import load_scenario
+
+GOAL = {
+    ("area1", "red"): 4,
+    ("area2", "yellow"): 4,
+    ("area3", "green"): 4,
+    ("area4", "white"): 4,
+}
+
+
+def _filled(swarm: Any) -> dict[tuple[str, str], int]:
+    return {k: v for k, v in swarm.world.areas.items() if v}
+
+
+def _plans_of(swarm: Any, agent: str, since: int = 0) -> list[str]:
+    return [
+        e.detail.split(" ", 1)[1]
+        for e in swarm.log.events[since:]
+        if e.kind == "plan" and e.agent == agent
+    ]
+
+
+def test_steps_advance_replanning_after_each_step(toy):
+    swarm = toy("brick_layering", 4, k=3)
+    swarm.run_until(swarm.all_done, 500)
+    assert _filled(swarm) == GOAL
+    agents = list(swarm.agents.values())
+    assert {a.epoch for a in agents} == {agents[0].epoch}  # all agree on the final epoch
+    assert all(a.record.depth == 4 and a.done and a.current_action is None for a in agents)
+    firsts = [p.split(" -> ")[0] for p in _plans_of(swarm, "r0")]
+    assert firsts == [
+        "(fill-area1 red-brick)",
+        "(fill-area2 yellow-brick)",
+        "(fill-area3 green-brick)",
+        "(fill-area4 white-brick)",
+    ]
+    assert len(agents[0].tokens) == 16  # every delivery reached every agent
+    assert sorted(swarm.stops).count("red:area1") >= 1  # behaviours stopped on completion
+    assert len(swarm.log.of_kind("done")) == 4
+
+
+def test_groups_spread_over_parallel_actions(toy):
+    rr = toy("two_walls", 8, k=50, group_assignment="round-robin")
+    rr.run(2)
+    actions = [str(a.current_action) for a in rr.agents.values()]
+    assert actions.count("(fill-north1 red-brick)") == 4
+    assert actions.count("(fill-south1 green-brick)") == 4
+    rnd = toy("two_walls", 8, k=50, seed=3)
+    rnd.run(2)
+    actions = {str(a.current_action) for a in rnd.agents.values()}
+    assert actions == {"(fill-north1 red-brick)", "(fill-south1 green-brick)"}
+
+
+def _early_north_program() -> SwarmProgram:
+    """two_walls where fill-north1 counts as complete after 2 bricks (state needs 4)."""
+    scenario = load_scenario("two_walls")
+    base = SwarmProgram.from_scenario(scenario)
+    raw = copy.deepcopy(dict(scenario.mappings))
+    raw["actions"]["fill-north1"]["complete_when"] = "count(fill-north1 ?item) >= 2"
+    m = Mappings(raw, base.problem, base.area_sizes)
+    return SwarmProgram(base.problem, m, base.area_sizes, "two_walls", base.layout)
+
+
+@pytest.mark.parametrize("p", [0.0, 1.0])
+def test_switch_groups_moves_agents_off_a_completed_action(p, toy):
+    # Round-robin, 3 agents: r0 and r2 on north1, r1 on south1.
+    swarm = toy(
+        program=_early_north_program(),
+        n=3,
+        k=3,
+        group_assignment="round-robin",
+        p_switch_groups=p,
+    )
+    swarm.run(3)  # tick 2: r0, r2 deliver -> north1 complete by its criterion
+    swarm.run(2)
+    actions = {a.agent_id: str(a.current_action) for a in swarm.agents.values()}
+    switches = swarm.log.of_kind("switch")
+    assert "red:north1" in swarm.stops  # the completed action's behaviour was stopped
+    if p == 0.0:
+        assert actions["r0"] == actions["r2"] == "(fill-north1 red-brick)"
+        assert switches == []
+    else:
+        assert set(actions.values()) == {"(fill-south1 green-brick)"}
+        assert {e.agent for e in switches} == {"r0", "r2"}
+
+
+def test_parallel_progress_survives_the_other_actions_replan(toy):
+    """north1 finishes first; the half-done south1 keeps its count in the new epoch."""
+    swarm = toy("two_walls", 3, k=3, group_assignment="round-robin")
+    r1 = swarm.agents["r1"]
+    swarm.run_until(lambda: r1.record.depth == 1, 50)
+    behaviour = r1._behavior
+    assert swarm.world.areas.get(("south1", "green"), 0) == 2
+    assert r1.count("(fill-south1 green-brick)") == 2  # inherited from epoch 0
+    swarm.run(1)
+    assert r1._behavior is behaviour  # same ground action: the behaviour keeps running
+    swarm.run_until(swarm.all_done, 200)
+    assert sum(1 for t in r1.tokens if t.action == "(fill-south1 green-brick)") == 4
+    assert swarm.world.areas[("south1", "green")] == 4
+
+
+@pytest.mark.parametrize(
+    ("after", "first_steps"),
+    [
+        (2, ["(empty-area2 yellow-brick)", "(fill-area1 red-brick)"]),
+        (3, ["(empty-area3 green-brick)", "(empty-area2 yellow-brick)", "(fill-area1 red-brick)"]),
+        (
+            4,
+            [
+                "(empty-area4 white-brick)",
+                "(empty-area3 green-brick)",
+                "(empty-area2 yellow-brick)",
+                "(fill-area1 red-brick)",
+            ],
+        ),
+    ],
+)
+def test_replan_when_the_sensor_reports_red_removed(after, first_steps, toy):
+    swarm = toy("brick_layering", 4, k=3)
+    r0 = swarm.agents["r0"]
+    swarm.run_until(lambda: r0.record.depth == after, 500)
+    swarm.run(1)
+    # Someone takes the red row back to the field; the sensor near r0 reports every tick.
+    swarm.world.field["red"] += swarm.world.areas.pop(("area1", "red"))
+    swarm.sensor_targets = {"r0"}
+    mark = len(swarm.log.events)
+    swarm.run(2)  # after step 4 every agent is done: let the report arrive first
+    swarm.run_until(swarm.all_done, 1000)
+    new_plan = _plans_of(swarm, "r0", mark)[0].split(" -> ")
+    assert new_plan[: len(first_steps)] == first_steps
+    assert len(new_plan) == (after - 1) + 4
+    # The others learn it by gossip (adopting r0's epoch), not from the sensor.
+    for agent in ("r1", "r2", "r3"):
+        assert _plans_of(swarm, agent, mark)[0].split(" -> ")[: len(first_steps)] == first_steps
+    assert _filled(swarm) == GOAL
+    final = {a.record.depth for a in swarm.agents.values()}
+    assert final == {after + 1 + (after - 1) + 4}  # sensor replan, the empties, four fills
+    # Back at the problem's initial state (all empty) the epoch is new: old fills do not count.
+    start = state_text(swarm.program.problem.initial)
+    revisits = [e for e in swarm.log.of_kind("replan") if e.detail.endswith("state=" + start)]
+    root_id = root_epoch(swarm.program.problem.initial).id
+    assert revisits and all(not e.detail.startswith(f"epoch={root_id}") for e in revisits)
+    # Reports keep coming; states, not readings, are compared: no further replans.
+    swarm.run(50)
+    assert {a.record.depth for a in swarm.agents.values()} == final
+
+
+def test_work_done_before_a_late_report_is_not_lost(toy):
+    """Red removed after step 2, reported only once area3 is half-laid with green."""
+    swarm = toy("brick_layering", 2, k=3)
+    r0 = swarm.agents["r0"]
+    swarm.run_until(lambda: r0.record.depth == 2, 500)
+    swarm.world.field["red"] += swarm.world.areas.pop(("area1", "red"))
+    swarm.run_until(lambda: swarm.world.areas.get(("area3", "green"), 0) == 2, 100)
+    swarm.sensor_targets = {"r0"}
+    swarm.run(2)
+    assert _plans_of(swarm, "r0")[-1].startswith("(empty-area2 yellow-brick)")
+    assert r0.count("(fill-area3 green-brick)") == 2  # the half-laid row still counts
+    swarm.run_until(swarm.all_done, 1000)
+    assert _filled(swarm) == GOAL  # the toy world caps areas: a lost count would deadlock
+
+
+def test_a_one_shot_report_reaches_the_swarm_even_if_its_fork_loses(toy):
+    """The only agent told (a newcomer, epoch 0) forks below the swarm's depth; the report
+    itself must travel, or the others finish with area1 empty."""
+    swarm = toy("brick_layering", 3, k=3)
+    swarm.run_until(lambda: swarm.agents["r0"].record.depth == 2, 200)
+    swarm.world.field["red"] += swarm.world.areas.pop(("area1", "red"))
+    late = swarm.add("late", (0.05, 0.0))
+    late.sense_external(swarm.world.reading(swarm.now))  # once, like the runner's notification
+    swarm.run(2)
+    forks = [e for e in swarm.log.of_kind("replan") if e.agent == "late"]
+    assert forks and "depth=1 " in forks[0].detail  # below the swarm's depth 2: it loses
+    swarm.run_until(swarm.all_done, 1000)
+    assert _filled(swarm) == GOAL
+    assert all(a.record.sensed_at >= 0 for a in swarm.agents.values())
+
+
+def test_removed_agent_others_finish(toy):
+    swarm = toy("brick_layering", 4, k=3)
+    swarm.run(4)  # r0 delivered once in step 1
+    assert len(swarm.agents["r0"].tokens) >= 1
+    swarm.remove("r0")
+    swarm.remove("r1")
+    swarm.run_until(swarm.all_done, 500)
+    assert _filled(swarm) == GOAL
+
+
+def test_late_joiner_catches_up_by_gossip(toy):
+    swarm = toy("brick_layering", 3, k=3)
+    swarm.run_until(lambda: swarm.agents["r0"].record.depth == 2, 200)
+    swarm.run(1)
+    late = swarm.add("late", (0.05, 0.0))
+    assert late.record.depth == 0 and len(late.tokens) == 0
+    swarm.run(3)
+    leader = swarm.agents["r0"]
+    assert late.epoch == leader.epoch
+    assert late.count("(fill-area3 green-brick)") == leader.count("(fill-area3 green-brick)")
+    swarm.run_until(swarm.all_done, 500)
+    assert any(t.agent == "late" for t in leader.tokens)  # it worked, and others counted it
+    assert _filled(swarm) == GOAL
+
+
+def test_late_joiner_after_completion_is_done_without_working(toy):
+    swarm = toy("brick_layering", 2, k=3)
+    swarm.run_until(swarm.all_done, 200)
+    late = swarm.add("late", (0.0, 0.1))
+    swarm.run(3)
+    assert late.done and late.epoch == swarm.agents["r0"].epoch
+    assert not any(t.agent == "late" for t in late.tokens)
+
+
+def test_lossy_delayed_radio_still_completes(toy):
+    swarm = toy("brick_layering", 6, k=3, radio=Radio(range_m=10.0, loss=0.3, delay_ticks=2))
+    swarm.run_until(swarm.all_done, 1500)
+    assert _filled(swarm) == GOAL
+    assert len({a.epoch for a in swarm.agents.values()}) == 1
+
+
+def test_seeded_determinism(toy):
+    def run(seed: int) -> str:
+        swarm = toy("two_walls", 8, k=3, seed=seed, radio=Radio(range_m=10.0, loss=0.2, seed=seed))
+        swarm.run_until(swarm.all_done, 500)
+        return swarm.log.to_json()
+
+    assert run(5) == run(5)
+    assert run(5) != run(6)
+
+
+def test_disabled_log_records_nothing_and_bad_options_fail(toy):
+    log = EventLog(enabled=False)
+    swarm = toy("brick_layering", 2, k=3, log=False)
+    swarm.run_until(swarm.all_done, 200)
+    assert len(swarm.log) == 0 and len(log) == 0
+    program = swarm.program
+    with pytest.raises(ConfigError, match="'random', 'round-robin'"):
+        Agent("x", program, swarm.factory, index=0, seed=0, group_assignment="greedy")
+    with pytest.raises(ConfigError, match="p_switch_groups"):
+        Agent("x", program, swarm.factory, index=0, seed=0, p_switch_groups=2.0)
