@@ -1,5 +1,36 @@
 """Behaviours: state machines over a robot's skills, shared by the flat world and the twin."""
 
 from pgswarm.behaviors.base import Behavior, BehaviorFactory, Status
+from pgswarm.behaviors.collect import Collect, Phase
+from pgswarm.behaviors.registry import (
+    BehaviorBuilder,
+    behavior_names,
+    make_factory,
+    register_behavior,
+)
+from pgswarm.behaviors.skills import (
+    FIELD,
+    SLOT_FREE,
+    SLOT_OCCUPIED,
+    SLOT_UNSEEN,
+    Sighting,
+    Skills,
+)
 
-__all__ = ["Behavior", "BehaviorFactory", "Status"]
+__all__ = [
+    "FIELD",
+    "SLOT_FREE",
+    "SLOT_OCCUPIED",
+    "SLOT_UNSEEN",
+    "Behavior",
+    "BehaviorBuilder",
+    "BehaviorFactory",
+    "Collect",
+    "Phase",
+    "Sighting",
+    "Skills",
+    "Status",
+    "behavior_names",
+    "make_factory",
+    "register_behavior",
+]

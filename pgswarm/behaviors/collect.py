@@ -1,0 +1,403 @@
+"""collect(item, source, destination): the paper's foraging behaviour, over skills.
+
+"Navigate to the source, then wander looking for a brick of that colour; when you find one,
+pick it up, navigate to the destination, and drop it off; repeat." Source and destination are
+region names of the layout: ``field`` (loose bricks on the floor) or an area (bricks in slots).
+Each brick delivered (placed into a slot of the destination area, or put down in the field)
+makes :meth:`Collect.tick` return SUCCESS once; the behaviour then starts the next trip.
+
+States: SEEK (look for a brick of the item colour at the source; wander there), VISIT (found
+nothing for a long time: wait at the destination for a while), APPROACH (drive
+to the brick seen), PICK, DELIVER (drive to a slot believed free, or to a random drop point in
+the field), PLACE, and DISCARD (a brick of another colour is in the gripper: put it down in the
+field first; this is not a delivery).
+
+Choices the paper leaves open (documented here, tested in tests/behaviors/test_collect.py):
+- Source ``field`` means any brick on the floor: bricks only reach the floor inside the field
+  (a robot drives into the field before putting one down), so nothing can be lost.
+- The robot remembers which slots it has seen occupied; a slot out of view counts as free until
+  seen. It targets the nearest slot believed free; after ``DELIVER_PATIENCE`` ticks without
+  arriving (crowding) it marks that slot as blocked for a while and tries another. When it
+  believes every slot full it waits ``WAIT_OFFSET`` in front of the area, holding the brick,
+  looking again, until the executive stops it (the completion tokens reach it).
+- A robot that sees no brick of its item at the source for ``SEEK_PATIENCE`` ticks goes to
+  the destination and waits in front of it for ``VISIT_TICKS`` before seeking again: the job may be
+  done, and the robots that know it (their success tokens) are near the destination. Without
+  this, robots hunting for bricks that no longer exist never meet the ones that finished.
+- :meth:`Collect.stop` KEEPS a carried brick: the robot halts holding it. The next collect()
+  delivers it if the colour matches its item, otherwise it discards it in the field first. A real
+  robot cannot drop a brick in front of the target rows without spoiling them, and keeping it
+  means no brick is ever lost, which the completion criteria (area size == brick count) need.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from enum import Enum
+
+import numpy as np
+
+from pgswarm.behaviors.base import Status
+from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Skills
+from pgswarm.errors import ConfigError, choices
+from pgswarm.scenario import BRICK_COLORS
+
+__all__ = ["Collect", "Phase"]
+
+LOOK_EVERY_SEEK = 2
+"""While seeking, run the brick detector every this many ticks (1.7 Hz at the flat dt)."""
+LOOK_EVERY = 5
+"""While approaching a brick or a slot, re-check what the camera sees every this many ticks."""
+DELIVER_PATIENCE = 200
+"""Ticks of driving toward one slot before trying another (crowding at the rows)."""
+APPROACH_PATIENCE = 150
+"""Ticks of driving toward one seen brick before giving up on it."""
+BLOCKED_TICKS = 300
+SEEK_PATIENCE = 400
+"""Ticks of seeking without seeing any brick of the item before the robot goes to look."""
+VISIT_TICKS = 150
+"""Ticks a robot that found nothing spends at the destination (see the module doc)."""
+WAIT_OFFSET = 1.0
+"""Robots that wait at an area (nothing to do, or it looks full) stand this far in front of it,
+toward the field [m], so that they do not block the robots delivering there."""
+"""How long a slot given up on is avoided [ticks]."""
+
+
+class Phase(Enum):
+    """States of the collect() state machine."""
+
+    SEEK = "seek"
+    APPROACH = "approach"
+    PICK = "pick"
+    DELIVER = "deliver"
+    PLACE = "place"
+    DISCARD = "discard"
+    VISIT = "visit"
+
+
+class Collect:
+    """collect(item, source, destination) for one robot.
+
+    Args:
+        skills: the robot's skills.
+        item: brick colour to collect (one of BRICK_COLORS).
+        source, destination: region names ('field' or an area of the layout), different.
+        rng: the robot's numpy Generator (drop points, tie-breaks).
+
+    Raises:
+        ConfigError: unknown colour or region, or source == destination.
+    """
+
+    name = "collect"
+
+    def __init__(
+        self,
+        skills: Skills,
+        item: str,
+        source: str,
+        destination: str,
+        rng: np.random.Generator,
+    ):
+        if item not in BRICK_COLORS:
+            raise ConfigError(
+                f"collect: unknown item '{item}'; colours: {choices(BRICK_COLORS)}", key="item"
+            )
+        if source == destination:
+            raise ConfigError(
+                f"collect: source and destination are both '{source}'", key="destination"
+            )
+        self.skills = skills
+        self.item = item
+        self.source = source
+        self.destination = destination
+        self.rng = rng
+        skills.region(source)  # validates the names (ConfigError lists the regions)
+        field = skills.region(FIELD)
+        self._field_lo = field.low.tolist()
+        self._field_hi = field.high.tolist()
+        self._slots: list[list[float]] = []
+        self._belief = np.zeros(0, np.int8)
+        self._blocked_until = np.zeros(0, np.int64)
+        if destination != FIELD:
+            self._slots = skills.slots(destination).tolist()
+            self._belief = np.full(len(self._slots), SLOT_UNSEEN, np.int8)
+            self._blocked_until = np.zeros(len(self._slots), np.int64)
+        else:
+            skills.region(destination)
+        self.phase = Phase.SEEK
+        self.deliveries = 0
+        self._clock = 0  # ticks of this behaviour
+        self._since = 0  # ticks in the current phase
+        self._target = (0.0, 0.0)
+        self._handle = -1
+        self._slot = -1
+        self._entry: tuple[float, float] | None = None
+        self._discard_point: tuple[float, float] | None = None
+        self._last_seen = 0  # behaviour tick at which a brick of the item was last seen
+        self._wait_at = (0.0, 0.0)
+
+    @classmethod
+    def from_params(
+        cls, skills: Skills, params: Mapping[str, str], rng: np.random.Generator
+    ) -> Collect:
+        """Build from the executive's world-level parameters {item, source, destination}."""
+        need = ("item", "source", "destination")
+        missing = [k for k in need if k not in params]
+        extra = sorted(set(params) - set(need))
+        if missing or extra:
+            bad = missing[0] if missing else extra[0]
+            raise ConfigError(
+                f"collect: parameter '{bad}' {'missing' if missing else 'unknown'}; "
+                f"parameters: {choices(need)}",
+                key=bad,
+            )
+        return cls(skills, params["item"], params["source"], params["destination"], rng)
+
+    # ------------------------------------------------------------------ tick
+
+    def tick(self) -> Status:
+        """Advance one control period; SUCCESS when a brick was delivered this tick."""
+        self._clock += 1
+        self._since += 1
+        phase = self.phase
+        if phase is Phase.SEEK:
+            return self._seek()
+        if phase is Phase.APPROACH:
+            return self._approach()
+        if phase is Phase.PICK:
+            return self._pick()
+        if phase is Phase.DELIVER:
+            return self._deliver()
+        if phase is Phase.PLACE:
+            return self._place()
+        if phase is Phase.VISIT:
+            return self._visit()
+        return self._discard()
+
+    def stop(self) -> None:
+        """The executive stops this behaviour: halt, keeping any carried brick (module doc)."""
+        self.skills.halt()
+        self._go(Phase.SEEK)
+
+    # ---------------------------------------------------------------- phases
+
+    def _go(self, phase: Phase) -> None:
+        self.phase = phase
+        self._since = 0
+
+    def _seek(self) -> Status:
+        s = self.skills
+        held = s.holding()
+        if held is not None:
+            if held == self.item:
+                return self._start_delivery()
+            self._discard_point = None
+            self._go(Phase.DISCARD)
+            return self._discard()
+        if self._since == 1 or self._since % LOOK_EVERY_SEEK == 0:
+            seen_any = s.visible_bricks(self.item)
+            if seen_any:
+                self._last_seen = self._clock
+            elif self._clock - self._last_seen > SEEK_PATIENCE:
+                self._last_seen = self._clock + VISIT_TICKS
+                self._go(Phase.VISIT)
+                return self._visit()
+            for seen in seen_any:
+                if seen.area == (None if self.source == FIELD else self.source):
+                    self._handle = seen.handle
+                    self._target = (seen.x, seen.y)
+                    self._go(Phase.APPROACH)
+                    return self._approach()
+        if self.source == FIELD:
+            x, y, _ = s.pose()
+            if self._in_field(x, y):
+                self._entry = None
+                s.wander(FIELD)
+            else:
+                if self._entry is None:
+                    self._entry = self._field_point()
+                s.drive_to(*self._entry, tolerance=0.3)
+        else:
+            s.wander(self.source)
+        return Status.RUNNING
+
+    def _visit(self) -> Status:
+        if self._since > VISIT_TICKS or self.skills.holding() is not None:
+            self._go(Phase.SEEK)
+            return self._seek()
+        if self._since == 1:
+            self._wait_at = self._waiting_point()
+        if self.skills.drive_to(*self._wait_at, tolerance=0.3) is Status.SUCCESS:
+            self.skills.halt()
+        return Status.RUNNING
+
+    def _waiting_point(self) -> tuple[float, float]:
+        """A point to wait at, out of the way: for an area, WAIT_OFFSET [m] in front of it (toward
+        the field), at a random place along it; for the field, a random point in it."""
+        if self.destination == FIELD:
+            return self._field_point()
+        area = self.skills.region(self.destination)
+        field = self.skills.region(FIELD)
+        cx, cy = area.center
+        nx, ny = field.center[0] - cx, field.center[1] - cy
+        norm = max(math.hypot(nx, ny), 1e-9)
+        t = float(self.rng.random()) - 0.5
+        w, h = area.size
+        ux, uy = (t * w, 0.0) if w >= h else (0.0, t * h)
+        return (cx + WAIT_OFFSET * nx / norm + ux, cy + WAIT_OFFSET * ny / norm + uy)
+
+    def _approach(self) -> Status:
+        s = self.skills
+        if self._since % LOOK_EVERY == 0 and not any(
+            b.handle == self._handle for b in s.visible_bricks(self.item)
+        ):
+            x, y, _ = s.pose()
+            if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
+                self._go(Phase.SEEK)  # gone (taken by another robot) or out of view: look again
+                return Status.RUNNING
+        if self._since > APPROACH_PATIENCE:
+            self._go(Phase.SEEK)
+            return Status.RUNNING
+        if s.drive_to(*self._target, tolerance=0.8 * s.reach) is Status.SUCCESS:
+            self._go(Phase.PICK)
+            return self._pick()
+        return Status.RUNNING
+
+    def _pick(self) -> Status:
+        result = self.skills.pick(self._handle)
+        if result is Status.RUNNING:
+            return Status.RUNNING
+        if result is Status.SUCCESS:
+            return self._start_delivery()
+        self._go(Phase.SEEK)  # the brick is gone or the grasp slipped: look again
+        return Status.RUNNING
+
+    def _start_delivery(self) -> Status:
+        if self.destination == FIELD:
+            self._target = self._field_point()
+        else:
+            self._choose_slot()
+        self._go(Phase.DELIVER)
+        return Status.RUNNING
+
+    def _deliver(self) -> Status:
+        s = self.skills
+        if self.destination == FIELD:
+            if s.drive_to(*self._target, tolerance=0.2) is Status.SUCCESS:
+                self._go(Phase.PLACE)
+                return self._place()
+            if self._since > DELIVER_PATIENCE:
+                self._target = self._field_point()
+                self._since = 0
+            return Status.RUNNING
+        if self._slot < 0:
+            # Every slot believed full: wait in front of the area (out of the way), looking again.
+            if self._since % VISIT_TICKS == 1:
+                self._wait_at = self._waiting_point()
+            if s.drive_to(*self._wait_at, tolerance=0.3) is Status.SUCCESS:
+                s.halt()
+            if self._since % LOOK_EVERY == 0:
+                self._look_at_slots()
+                self._choose_slot()
+            return Status.RUNNING
+        if self._since % LOOK_EVERY == 0:
+            x, y, _ = s.pose()
+            tx, ty = self._target
+            if (tx - x) ** 2 + (ty - y) ** 2 < 4.0:
+                self._look_at_slots()
+                if self._belief[self._slot] == SLOT_OCCUPIED:
+                    self._choose_slot()
+                    return Status.RUNNING
+        if self._since > DELIVER_PATIENCE:
+            self._blocked_until[self._slot] = self._clock + BLOCKED_TICKS
+            self._choose_slot(randomise=True)
+            return Status.RUNNING
+        if s.drive_to(*self._target, tolerance=0.9 * s.reach) is Status.SUCCESS:
+            self._go(Phase.PLACE)
+            return self._place()
+        return Status.RUNNING
+
+    def _place(self) -> Status:
+        s = self.skills
+        if self.destination == FIELD:
+            result = s.put_down()
+        else:
+            result = s.place(self.destination, self._slot)
+        if result is Status.RUNNING:
+            return Status.RUNNING
+        if result is Status.SUCCESS:
+            if self.destination != FIELD:
+                self._belief[self._slot] = SLOT_OCCUPIED
+            self.deliveries += 1
+            self._go(Phase.SEEK)
+            return Status.SUCCESS
+        if self.destination != FIELD:
+            self._look_at_slots()
+            if self._belief[self._slot] != SLOT_OCCUPIED:
+                self._blocked_until[self._slot] = self._clock + BLOCKED_TICKS
+        return self._start_delivery()
+
+    def _discard(self) -> Status:
+        s = self.skills
+        if s.holding() is None:
+            self._go(Phase.SEEK)
+            return Status.RUNNING
+        if self._discard_point is None:
+            self._discard_point = self._field_point()
+        if s.drive_to(*self._discard_point, tolerance=0.2) is Status.SUCCESS:
+            if s.put_down() is Status.SUCCESS:
+                self._discard_point = None
+                self._go(Phase.SEEK)
+        elif self._since > DELIVER_PATIENCE:
+            self._discard_point = None
+            self._since = 0
+        return Status.RUNNING
+
+    # --------------------------------------------------------------- helpers
+
+    def _in_field(self, x: float, y: float) -> bool:
+        lo, hi = self._field_lo, self._field_hi
+        return lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]
+
+    def _field_point(self) -> tuple[float, float]:
+        """A random point inside the field, kept 0.3 m from its edges where it is large enough."""
+        lo, hi = self._field_lo, self._field_hi
+        u = self.rng.random(2)
+        pts = []
+        for k in range(2):
+            margin = min(0.3, 0.25 * (hi[k] - lo[k]))
+            pts.append(lo[k] + margin + float(u[k]) * (hi[k] - lo[k] - 2 * margin))
+        return (pts[0], pts[1])
+
+    def _look_at_slots(self) -> None:
+        seen = self.skills.slot_states(self.destination)
+        mask = seen != SLOT_UNSEEN
+        self._belief[mask] = seen[mask]
+
+    def _choose_slot(self, randomise: bool = False) -> None:
+        """Target a slot believed free and not blocked: the nearest, or a random one.
+
+        The nearest is the default; a robot that gave up on a slot (crowding) picks at random.
+        """
+        free = (self._belief != SLOT_OCCUPIED) & (self._blocked_until <= self._clock)
+        cand = np.flatnonzero(free)
+        if cand.size == 0:
+            # Everything looks full or blocked: forget the blocks, look again later.
+            self._blocked_until[:] = 0
+            cand = np.flatnonzero(self._belief != SLOT_OCCUPIED)
+            if cand.size == 0:
+                self._slot = -1
+                return
+        if randomise:
+            slot = int(cand[self.rng.integers(cand.size)])
+        else:
+            x, y, _ = self.skills.pose()
+            pts = np.asarray(self._slots)[cand]
+            d2 = (pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2
+            # Prefer slots seen free over unseen ones at the same distance: small bonus.
+            d2 -= 0.01 * (self._belief[cand] == SLOT_FREE)
+            slot = int(cand[int(np.argmin(d2))])
+        self._slot = slot
+        self._target = (self._slots[slot][0], self._slots[slot][1])
+        self._since = 0

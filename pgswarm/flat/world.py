@@ -1,0 +1,832 @@
+"""The fast 2D flat world: a MASON-style continuous space of disc robots and point bricks.
+
+Built from a :class:`pgswarm.scenario.Layout`: bricks of four colours scattered in the field
+(seeded), target areas of slots against the wall, robots as discs of the LoCoBot's radius that
+never overlap, and an external sensor near the drop-off. One :meth:`FlatWorld.step` moves every
+robot at once (numpy, vectorised over robots); behaviours talk to the world only through
+:class:`FlatRobot`, the flat world's implementation of :class:`pgswarm.behaviors.skills.Skills`,
+which records per-robot intents that the next step applies in one batch.
+
+Model (one tick = ``dt`` = 0.2 s by default):
+- A robot moves at most ``max_speed`` [m/s] (0.3 m/s, a LoCoBot's base) toward its commanded
+  point; its heading (the camera's direction) follows its direction of travel, turning at most
+  ``max_turn_rate`` [rad/s]. A robot that makes no progress for a while detours sideways.
+- Local avoidance: robots within ``avoid_range`` [m] of contact push each other's commanded
+  velocity apart, with a sideways bias so that head-on pairs pass right-to-right.
+- Hard separation: after a move, overlapping pairs are pushed apart along their centre line
+  (so crowds slide past each other), each displacement is capped at ``max_speed * dt``, and any
+  pair still overlapping has its moves halved, then undone. So robots never overlap, never
+  move faster than ``max_speed`` and stay inside the arena walls.
+- Bricks are points, not obstacles (Duplo bricks are small next to a LoCoBot). A brick lies on
+  the floor, sits in one slot of an area, or is held by one robot.
+- The camera sees bricks within ``sense_range`` [m] and ``fov`` [rad] of the heading; slots of an
+  area within ``sense_range`` are seen as free or occupied (the camera can pan). The arm reaches
+  ``reach`` [m] from the robot's centre; a pick takes ``pick_ticks`` and fails with probability
+  ``p_pick_fail``; a place or put-down takes ``place_ticks``.
+- Perception and localisation are exact (fidelity "flat": the pose and sightings a real robot
+  would estimate, without noise).
+
+Everything random draws from one numpy Generator seeded at construction, in robot order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pgswarm.behaviors.base import Status
+from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.errors import ConfigError, PgswarmError, choices
+from pgswarm.scenario import BRICK_COLORS, Layout, Region
+
+__all__ = ["LOCOBOT_RADIUS", "Delivery", "FlatConfig", "FlatRobot", "FlatWorld", "WorldError"]
+
+LOCOBOT_RADIUS = 0.178
+"""Base radius of a LoCoBot PX100 [m]."""
+
+_HALT, _DRIVE, _WANDER = 0, 1, 2
+_NO_ACT, _PICK, _PLACE, _PUT = 0, 1, 2, 3
+_FLOOR, _SLOT, _HELD = 0, 1, 2
+_WANDER_PATIENCE = 150  # ticks before a wander waypoint is given up
+_STUCK_TICKS = 15  # ticks of little progress before a detour
+_DETOUR_TICKS = 20  # length of a detour [ticks]
+_DETOUR_COS, _DETOUR_SIN = math.cos(math.radians(70)), math.sin(math.radians(70))
+
+
+class WorldError(PgswarmError):
+    """A request the flat world cannot honour (unknown robot, duplicate id, no free space)."""
+
+
+@dataclass(frozen=True)
+class FlatConfig:
+    """Physical constants of the flat world.
+
+    dt: tick [s]; radius: robot disc radius [m]; max_speed: [m/s]; max_turn_rate: [rad/s];
+    avoid_range: gap between discs below which avoidance acts [m]; sense_range: camera range [m];
+    fov: camera horizontal field of view [rad]; reach: arm reach from the centre [m];
+    pick_ticks, place_ticks: durations [ticks]; p_pick_fail: probability a grasp fails.
+    """
+
+    dt: float = 0.2
+    radius: float = LOCOBOT_RADIUS
+    max_speed: float = 0.3
+    max_turn_rate: float = 2.0
+    avoid_range: float = 0.12
+    sense_range: float = 1.5
+    fov: float = math.radians(90.0)
+    reach: float = 0.35
+    pick_ticks: int = 5
+    place_ticks: int = 3
+    p_pick_fail: float = 0.0
+
+
+@dataclass(frozen=True)
+class Delivery:
+    """A brick put into a slot (area is its name) or onto the floor (area is 'field')."""
+
+    tick: int
+    agent: str
+    colour: str
+    area: str
+
+
+@dataclass
+class _Agents:
+    """Per-robot arrays, one row per robot ever added (rows of removed robots stay, unused)."""
+
+    ids: list[str] = field(default_factory=list)
+    alive: list[bool] = field(default_factory=list)
+    pos: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    heading: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    mode: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int8))
+    goal: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    region: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    waypoint: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    wp_age: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    wp_region: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    stuck: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    detour: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+
+    def grow(self, n: int) -> None:
+        """Append n rows (zeros, halted, no waypoint)."""
+        self.pos = np.concatenate([self.pos, np.zeros((n, 2))])
+        self.heading = np.concatenate([self.heading, np.zeros(n)])
+        self.mode = np.concatenate([self.mode, np.zeros(n, np.int8)])
+        self.goal = np.concatenate([self.goal, np.zeros((n, 2))])
+        self.region = np.concatenate([self.region, np.zeros(n, np.int64)])
+        self.waypoint = np.concatenate([self.waypoint, np.zeros((n, 2))])
+        self.wp_age = np.concatenate([self.wp_age, np.zeros(n, np.int64)])
+        self.wp_region = np.concatenate([self.wp_region, np.full(n, -1, np.int64)])
+        self.stuck = np.concatenate([self.stuck, np.zeros(n, np.int64)])
+        self.detour = np.concatenate([self.detour, np.zeros(n, np.int64)])
+
+
+class FlatWorld:
+    """A flat world of robots and bricks built from a layout.
+
+    Args:
+        layout: arena, field, areas with slots, brick counts, sensor.
+        seed: seeds the world's numpy Generator (brick scatter, spawn points, wander, grasps).
+        config: physical constants (defaults: LoCoBot PX100, dt 0.2 s).
+        bricks_per_colour: override the layout's brick counts (same number of each colour of the
+            layout), or None for the layout's counts.
+    """
+
+    def __init__(
+        self,
+        layout: Layout,
+        seed: int,
+        config: FlatConfig | None = None,
+        bricks_per_colour: int | None = None,
+    ):
+        self.layout = layout
+        self.config = cfg = config or FlatConfig()
+        self.rng = np.random.default_rng(seed)
+        self.tick = 0
+        self.deliveries: list[Delivery] = []
+        half = np.asarray(layout.arena, float) / 2
+        self._lo = -half + cfg.radius
+        self._hi = half - cfg.radius
+        # Regions robots can use: 0 = field, 1.. = areas in layout order; wander boxes are the
+        # regions grown by the arm's reach and clipped to where a robot centre can be.
+        self.region_names: tuple[str, ...] = (FIELD, *layout.area_order)
+        self._regions: dict[str, Region] = {FIELD: layout.field, **layout.areas}
+        boxes = []
+        for name in self.region_names:
+            reg = self._regions[name]
+            grow = 0.0 if name == FIELD else cfg.reach
+            lo = np.maximum(reg.low - grow, self._lo)
+            hi = np.minimum(reg.high + grow, self._hi)
+            boxes.append(np.concatenate([lo, np.maximum(hi, lo)]))
+        self._boxes = np.asarray(boxes)  # (R, 4) lo_x, lo_y, hi_x, hi_y
+        self._slots = {name: layout.areas[name].slots() for name in layout.area_order}
+        self._slot_lists = {name: s.tolist() for name, s in self._slots.items()}
+        self.slot_brick = {name: np.full(len(s), -1, np.int64) for name, s in self._slots.items()}
+        # Bricks.
+        counts = dict(layout.bricks)
+        if bricks_per_colour is not None:
+            counts = dict.fromkeys(counts, bricks_per_colour)
+        colours = [c for c in BRICK_COLORS for _ in range(counts.get(c, 0))]
+        self.brick_colour = np.array([BRICK_COLORS.index(c) for c in colours], np.int64)
+        m = len(colours)
+        self.brick_xy = self._field_points(m)
+        self.brick_state = np.full(m, _FLOOR, np.int8)
+        self.brick_area = np.full(m, -1, np.int64)  # index into layout.area_order when in a slot
+        self.brick_slot = np.full(m, -1, np.int64)
+        self.brick_holder = np.full(m, -1, np.int64)  # robot row holding or grasping it
+        self._visible_cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._vis_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+        # Robots.
+        self._a = _Agents()
+        self._rows: dict[str, int] = {}
+        self._alive_rows = np.zeros(0, np.int64)
+        self._pos_list: list[list[float]] = []
+        self._heading_list: list[float] = []
+        self._held: list[int] = []
+        self._act_kind: list[int] = []
+        self._act_target: list[tuple[int, int]] = []
+        self._act_timer: list[int] = []
+        self._act_touched: list[bool] = []
+        self._acting: dict[int, None] = {}  # rows with a pick/place in progress, in start order
+
+    # ----------------------------------------------------------------- robots
+
+    @property
+    def agent_ids(self) -> list[str]:
+        """Ids of the robots now in the world, in the order they were added."""
+        return [self._a.ids[r] for r in self._alive_rows.tolist()]
+
+    def add_agent(self, agent_id: str, xy: tuple[float, float] | None = None) -> FlatRobot:
+        """Add a robot at xy [m] (None: a random free spot in the field); returns its skills.
+
+        Raises:
+            WorldError: the id is taken, or no free spot was found.
+        """
+        if agent_id in self._rows:
+            raise WorldError(f"robot '{agent_id}' already exists; robots: {self.agent_ids}")
+        if xy is None:
+            xy = self._free_spot()
+        elif self._overlaps(np.asarray(xy, float)):
+            raise WorldError(f"robot '{agent_id}' at {tuple(xy)} would overlap another robot")
+        row = len(self._a.ids)
+        self._a.grow(1)
+        self._a.ids.append(agent_id)
+        self._a.alive.append(True)
+        self._a.pos[row] = np.clip(np.asarray(xy, float), self._lo, self._hi)
+        self._a.heading[row] = self.rng.uniform(-math.pi, math.pi)
+        self._held.append(-1)
+        self._act_kind.append(_NO_ACT)
+        self._act_target.append((-1, -1))
+        self._act_timer.append(0)
+        self._act_touched.append(False)
+        self._rows[agent_id] = row
+        self._reindex()
+        return FlatRobot(self, row)
+
+    def remove_agent(self, agent_id: str) -> None:
+        """Take a robot out of the world; a brick it held goes back to a random spot in the field.
+
+        Raises:
+            WorldError: unknown robot.
+        """
+        row = self._row(agent_id)
+        self._cancel_action(row)
+        brick = self._held[row]
+        if brick >= 0:
+            self._held[row] = -1
+            self.brick_holder[brick] = -1
+            self.brick_state[brick] = _FLOOR
+            self.brick_xy[brick] = self._field_points(1)[0]
+            self._bricks_moved()
+        self._a.alive[row] = False
+        del self._rows[agent_id]
+        self._reindex()
+
+    def robot(self, agent_id: str) -> FlatRobot:
+        """The skills of a robot in the world."""
+        return FlatRobot(self, self._row(agent_id))
+
+    def positions(self) -> dict[str, tuple[float, float]]:
+        """Positions of the robots now in the world, by id [m]."""
+        pos = self._pos_list
+        return {aid: (pos[r][0], pos[r][1]) for aid, r in self._rows.items()}
+
+    def agents_near(self, xy: tuple[float, float], range_m: float) -> list[str]:
+        """Ids of the robots within range_m [m] of xy [m] (for an external sensor)."""
+        rows = self._alive_rows
+        if rows.size == 0:
+            return []
+        d2 = np.sum((self._a.pos[rows] - np.asarray(xy)) ** 2, axis=1)
+        return [self._a.ids[r] for r in rows[d2 <= range_m**2].tolist()]
+
+    def held_colour(self, agent_id: str) -> str | None:
+        """Colour of the brick the robot holds (ground truth, for drawing and statistics)."""
+        brick = self._held[self._row(agent_id)]
+        return None if brick < 0 else BRICK_COLORS[self.brick_colour[brick]]
+
+    def set_pose(self, agent_id: str, x: float, y: float, heading: float | None = None) -> None:
+        """Put a robot at (x, y) [m] facing heading [rad] (None: unchanged); for scripted set-ups.
+
+        Raises:
+            WorldError: unknown robot, or the spot overlaps another robot.
+        """
+        row = self._row(agent_id)
+        others = self._alive_rows[self._alive_rows != row]
+        d2 = np.sum((self._a.pos[others] - (x, y)) ** 2, axis=1)
+        if np.any(d2 < (2 * self.config.radius) ** 2):
+            raise WorldError(f"robot '{agent_id}' at {(x, y)} would overlap another robot")
+        self._a.pos[row] = np.clip((x, y), self._lo, self._hi)
+        if heading is not None:
+            self._a.heading[row] = heading
+        self._reindex()
+
+    def set_brick(self, handle: int, x: float, y: float) -> None:
+        """Put a brick on the floor at (x, y) [m] (out of any slot or gripper); for set-ups."""
+        if self.brick_state[handle] == _HELD:
+            self._held[int(self.brick_holder[handle])] = -1
+        if self.brick_state[handle] == _SLOT:
+            area = self.layout.area_order[self.brick_area[handle]]
+            self.slot_brick[area][self.brick_slot[handle]] = -1
+        self.brick_state[handle] = _FLOOR
+        self.brick_area[handle] = -1
+        self.brick_slot[handle] = -1
+        self.brick_holder[handle] = -1
+        self.brick_xy[handle] = (x, y)
+        self._bricks_moved()
+
+    def pose_of(self, agent_id: str) -> tuple[float, float, float]:
+        """Ground-truth pose (x [m], y [m], heading [rad]) of a robot (for drawing and tests)."""
+        row = self._row(agent_id)
+        return (*self._pos_list[row], self._heading_list[row])  # type: ignore[return-value]
+
+    # ----------------------------------------------------------------- bricks
+
+    def area_counts(self) -> dict[tuple[str, str], int]:
+        """Ground truth: bricks of each colour in each area's slots, {(area, colour): n}."""
+        out = {(a, c): 0 for a in self.layout.area_order for c in BRICK_COLORS}
+        for name, slots in self.slot_brick.items():
+            for b in slots[slots >= 0].tolist():
+                out[(name, BRICK_COLORS[self.brick_colour[b]])] += 1
+        return out
+
+    def remove_from_areas(self, colour: str, areas: tuple[str, ...] | None = None) -> int:
+        """Take every brick of a colour out of the areas' slots and scatter it in the field.
+
+        Models the adaptability experiment's disturbance. Returns the number of bricks moved.
+        """
+        self._check_colour(colour)
+        ci = BRICK_COLORS.index(colour)
+        names = self.layout.area_order if areas is None else areas
+        moved: list[int] = []
+        for name in names:
+            slots = self.slot_brick[self._check_area(name)]
+            for s in range(len(slots)):
+                b = int(slots[s])
+                if b >= 0 and self.brick_colour[b] == ci:
+                    slots[s] = -1
+                    moved.append(b)
+        if moved:
+            idx = np.asarray(moved)
+            self.brick_state[idx] = _FLOOR
+            self.brick_area[idx] = -1
+            self.brick_slot[idx] = -1
+            self.brick_xy[idx] = self._field_points(len(moved))
+            self._bricks_moved()
+        return len(moved)
+
+    def bricks(self) -> list[tuple[str, float, float, str]]:
+        """Ground truth of every brick: (colour, x [m], y [m], where) with where one of
+        'floor', 'held' or an area name (for drawing and tests)."""
+        out = []
+        for b in range(len(self.brick_colour)):
+            state = int(self.brick_state[b])
+            if state == _HELD:
+                x, y = self._pos_list[int(self.brick_holder[b])]
+                where = "held"
+            else:
+                x, y = self.brick_xy[b].tolist()
+                where = "floor" if state == _FLOOR else self.layout.area_order[self.brick_area[b]]
+            out.append((BRICK_COLORS[self.brick_colour[b]], x, y, where))
+        return out
+
+    # ------------------------------------------------------------------- step
+
+    def step(self) -> None:
+        """Advance one tick: apply every robot's intent at once, then cancel abandoned grasps."""
+        cfg = self.config
+        a = self._a
+        rows = self._alive_rows
+        n = rows.size
+        self.tick += 1
+        for r in list(self._acting):
+            if not self._act_touched[r]:
+                self._cancel_action(r)
+            self._act_touched[r] = False
+        if n == 0:
+            return
+        p = a.pos[rows]
+        mode = a.mode[rows]
+        # Wander waypoints: new ones where missing, reached, stale or in another region.
+        wandering = mode == _WANDER
+        if wandering.any():
+            w = rows[wandering]
+            a.wp_age[w] += 1
+            reached = np.sum((a.waypoint[w] - a.pos[w]) ** 2, axis=1) < 0.15**2
+            renew = (a.wp_region[w] != a.region[w]) | reached | (a.wp_age[w] > _WANDER_PATIENCE)
+            if renew.any():
+                wr = w[renew]
+                box = self._boxes[a.region[wr]]
+                u = self.rng.random((wr.size, 2))
+                a.waypoint[wr] = box[:, :2] + u * (box[:, 2:] - box[:, :2])
+                a.wp_region[wr] = a.region[wr]
+                a.wp_age[wr] = 0
+        target = np.where(wandering[:, None], a.waypoint[rows], a.goal[rows])
+        v = target - p
+        dist = np.hypot(v[:, 0], v[:, 1])
+        moving = mode != _HALT
+        speed = np.where(moving, np.minimum(cfg.max_speed, dist / cfg.dt), 0.0)
+        v *= (speed / np.maximum(dist, 1e-12))[:, None]
+        # Neighbour pairs (i < j) within the avoidance range, and at least every pair that could
+        # touch after this tick's moves (each robot moves at most max_speed * dt).
+        contact = 2 * cfg.radius
+        if n > 1:
+            dx = p[:, None, 0] - p[None, :, 0]
+            dy = p[:, None, 1] - p[None, :, 1]
+            cutoff = contact + max(cfg.avoid_range, 2 * cfg.max_speed * cfg.dt) + 1e-6
+            near = dx * dx + dy * dy < cutoff * cutoff
+            pi_, pj_ = np.nonzero(near)
+            keep = pi_ < pj_
+            pi_, pj_ = pi_[keep], pj_[keep]
+        else:
+            pi_ = pj_ = np.zeros(0, np.int64)
+        if pi_.size:
+            # Local avoidance: push apart, plus a sideways share (rotate -90 deg) so that
+            # head-on pairs pass right-to-right.
+            ex = p[pi_, 0] - p[pj_, 0]
+            ey = p[pi_, 1] - p[pj_, 1]
+            d = np.maximum(np.hypot(ex, ey), 1e-9)
+            wgt = np.clip((contact + cfg.avoid_range - d) / cfg.avoid_range, 0.0, 1.0) / d
+            fx = wgt * (ex + 0.5 * ey)
+            fy = wgt * (ey - 0.5 * ex)
+            gain = cfg.max_speed * moving
+            v[:, 0] += gain * (np.bincount(pi_, fx, n) - np.bincount(pj_, fx, n))
+            v[:, 1] += gain * (np.bincount(pi_, fy, n) - np.bincount(pj_, fy, n))
+        # A robot that has not made progress for a while detours sideways for a few ticks.
+        detour = a.detour[rows]
+        dsel = detour != 0
+        if dsel.any():
+            c, sn = _DETOUR_COS, _DETOUR_SIN * np.sign(detour[dsel])
+            vx, vy = v[dsel, 0], v[dsel, 1]
+            v[dsel, 0] = c * vx - sn * vy
+            v[dsel, 1] = sn * vx + c * vy
+            a.detour[rows] = detour - np.sign(detour)
+        vs = np.hypot(v[:, 0], v[:, 1])
+        v *= (np.minimum(vs, cfg.max_speed) / np.maximum(vs, 1e-12))[:, None]
+        new = np.clip(p + v * cfg.dt, self._lo, self._hi)
+        if pi_.size:
+            new = self._separate(p, new, pi_, pj_)
+        moved = np.hypot(new[:, 0] - p[:, 0], new[:, 1] - p[:, 1])
+        stuck = np.where(moving & (moved < 0.3 * speed * cfg.dt), a.stuck[rows] + 1, 0)
+        start = (stuck > _STUCK_TICKS) & (a.detour[rows] == 0)
+        if start.any():
+            sign = np.where(self.rng.random(int(start.sum())) < 0.5, -1, 1)
+            a.detour[rows[start]] = sign * _DETOUR_TICKS
+            stuck[start] = 0
+        a.stuck[rows] = stuck
+        # Heading follows the direction of travel, turning at most max_turn_rate.
+        h = a.heading[rows]
+        want = np.arctan2(new[:, 1] - p[:, 1], new[:, 0] - p[:, 0])
+        err = (want - h + np.pi) % (2 * np.pi) - np.pi
+        max_turn = cfg.max_turn_rate * cfg.dt
+        h = h + np.where(moved > 1e-6, np.clip(err, -max_turn, max_turn), 0.0)
+        a.pos[rows] = new
+        a.heading[rows] = (h + np.pi) % (2 * np.pi) - np.pi
+        a.mode[rows] = _HALT
+        self._vis_tables.clear()
+        self._pos_list = a.pos.tolist()
+        self._heading_list = a.heading.tolist()
+
+    def _separate(
+        self, old: np.ndarray, new: np.ndarray, pi_: np.ndarray, pj_: np.ndarray
+    ) -> np.ndarray:
+        """Resolve overlaps after a move. old, new: (n, 2) [m]; pi_, pj_: (k,) candidate pairs (i < j).
+
+        Overlapping pairs are pushed apart along their centre line (so a crowd can slide past
+        itself), each robot's displacement is then limited to max_speed * dt, and any pair still
+        overlapping has its moves halved, then undone. The old positions do not overlap, so
+        undoing every offending move always terminates.
+        """
+        n = len(new)
+        cfg = self.config
+        contact = 2 * cfg.radius
+        contact2 = contact * contact - 1e-12
+        for _ in range(3):
+            ex = new[pi_, 0] - new[pj_, 0]
+            ey = new[pi_, 1] - new[pj_, 1]
+            d2 = ex * ex + ey * ey
+            over = d2 < contact2
+            if not over.any():
+                return new
+            oi, oj = pi_[over], pj_[over]
+            d = np.maximum(np.sqrt(d2[over]), 1e-9)
+            push = (contact - d) / (2 * d) * 1.02
+            px, py = push * ex[over], push * ey[over]
+            new[:, 0] += np.bincount(oi, px, n) - np.bincount(oj, px, n)
+            new[:, 1] += np.bincount(oi, py, n) - np.bincount(oj, py, n)
+            new = np.clip(new, self._lo, self._hi)
+        step = new - old
+        length = np.hypot(step[:, 0], step[:, 1])
+        limit = cfg.max_speed * cfg.dt
+        too_far = length > limit
+        if too_far.any():
+            new[too_far] = old[too_far] + step[too_far] * (limit / length[too_far])[:, None]
+        halved = np.zeros(n, bool)
+        for _ in range(2 * n + 2):
+            ex = new[pi_, 0] - new[pj_, 0]
+            ey = new[pi_, 1] - new[pj_, 1]
+            over = ex * ex + ey * ey < contact2
+            if not over.any():
+                return new
+            bad = np.zeros(n, bool)
+            bad[pi_[over]] = True
+            bad[pj_[over]] = True
+            first = bad & ~halved
+            again = bad & halved
+            new[first] = 0.5 * (old[first] + new[first])
+            new[again] = old[again]
+            halved |= first
+        return old
+
+    # --------------------------------------------------------- robot requests
+
+    def _row(self, agent_id: str) -> int:
+        if agent_id not in self._rows:
+            raise WorldError(f"no robot '{agent_id}'; robots: {self.agent_ids}")
+        return self._rows[agent_id]
+
+    def _reindex(self) -> None:
+        self._vis_tables.clear()
+        self._alive_rows = np.asarray(sorted(self._rows.values()), np.int64)
+        self._pos_list = self._a.pos.tolist()
+        self._heading_list = self._a.heading.tolist()
+
+    def _overlaps(self, xy: np.ndarray) -> bool:
+        rows = self._alive_rows
+        if rows.size == 0:
+            return False
+        d2 = np.sum((self._a.pos[rows] - xy) ** 2, axis=1)
+        return bool(np.any(d2 < (2 * self.config.radius) ** 2))
+
+    def _free_spot(self) -> tuple[float, float]:
+        lo = np.maximum(self.layout.field.low, self._lo)
+        hi = np.minimum(self.layout.field.high, self._hi)
+        for _ in range(1000):
+            xy = lo + self.rng.random(2) * (hi - lo)
+            if not self._overlaps(xy):
+                return (float(xy[0]), float(xy[1]))
+        raise WorldError("no free spot for a new robot in the field after 1000 tries")
+
+    def _field_points(self, m: int) -> np.ndarray:
+        """m uniform random points in the field [m], (m, 2)."""
+        f = self.layout.field
+        return f.low + self.rng.random((m, 2)) * (f.high - f.low)
+
+    def _check_colour(self, colour: str) -> None:
+        if colour not in BRICK_COLORS:
+            raise WorldError(f"unknown colour '{colour}'; colours: {choices(BRICK_COLORS)}")
+
+    def _check_area(self, name: str) -> str:
+        if name not in self.slot_brick:
+            raise ConfigError(
+                f"unknown area '{name}'; areas: {choices(self.layout.area_order)}",
+                key="area",
+            )
+        return name
+
+    def _region_index(self, name: str) -> int:
+        if name not in self._regions:
+            raise ConfigError(
+                f"unknown region '{name}'; regions: {choices(self.region_names)}", key="region"
+            )
+        return self.region_names.index(name)
+
+    def _cancel_action(self, row: int) -> None:
+        kind = self._act_kind[row]
+        if kind == _PICK:
+            brick = self._act_target[row][0]
+            if brick >= 0 and self.brick_holder[brick] == row and self.brick_state[brick] != _HELD:
+                self.brick_holder[brick] = -1
+        self._act_kind[row] = _NO_ACT
+        self._act_target[row] = (-1, -1)
+        self._act_timer[row] = 0
+        self._acting.pop(row, None)
+
+    def _bricks_moved(self) -> None:
+        """Forget what was derived from brick positions and states."""
+        self._visible_cache.clear()
+        self._vis_tables.clear()
+
+    def _candidates(self, colour: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Bricks not held, of a colour (-1: all): indices (k,), x (k,), y (k,) [m]."""
+        cached = self._visible_cache.get(colour)
+        if cached is None:
+            mask = self.brick_state != _HELD
+            if colour >= 0:
+                mask &= self.brick_colour == colour
+            idx = np.flatnonzero(mask)
+            cached = (idx, self.brick_xy[idx, 0].copy(), self.brick_xy[idx, 1].copy())
+            self._visible_cache[colour] = cached
+        return cached
+
+    def _visible(self, row: int, colour: str | None) -> list[Sighting]:
+        ci = -1 if colour is None else BRICK_COLORS.index(colour)
+        idx, bx, by = self._candidates(ci)
+        if idx.size == 0:
+            return []
+        cfg = self.config
+        # One (robots x bricks) distance table per colour and tick, shared by every robot that
+        # looks this tick (cheaper than one small computation per robot).
+        table = self._vis_tables.get(ci)
+        if table is None:
+            pos = self._a.pos
+            tdx = bx[None, :] - pos[:, 0:1]
+            tdy = by[None, :] - pos[:, 1:2]
+            td2 = tdx * tdx + tdy * tdy
+            table = self._vis_tables[ci] = (tdx, tdy, td2, td2 <= cfg.sense_range**2)
+        near = np.flatnonzero(table[3][row])
+        if near.size == 0:
+            return []
+        x, y = self._pos_list[row]
+        dx, dy, d2 = table[0][row], table[1][row], table[2][row]
+        h = self._heading_list[row]
+        ch, sh = math.cos(h), math.sin(h)
+        cos_half = math.cos(cfg.fov / 2)
+        out = []
+        areas = self.layout.area_order
+        for k, dxk, dyk, d2k in zip(
+            near.tolist(), dx[near].tolist(), dy[near].tolist(), d2[near].tolist(), strict=True
+        ):
+            dist = math.sqrt(d2k)
+            if dxk * ch + dyk * sh >= cos_half * dist:
+                b = int(idx[k])
+                area = areas[self.brick_area[b]] if self.brick_state[b] == _SLOT else None
+                out.append(
+                    Sighting(b, BRICK_COLORS[self.brick_colour[b]], x + dxk, y + dyk, dist, area)
+                )
+        out.sort(key=lambda s: (s.distance, s.handle))
+        return out
+
+    def _in_reach(self, row: int, x: float, y: float) -> bool:
+        px, py = self._pos_list[row]
+        return (x - px) ** 2 + (y - py) ** 2 <= self.config.reach**2
+
+    def _pick(self, row: int, brick: int) -> Status:
+        self._act_touched[row] = True
+        self._a.mode[row] = _HALT
+        if not (self._act_kind[row] == _PICK and self._act_target[row][0] == brick):
+            self._cancel_action(row)
+            m = len(self.brick_colour)
+            if (
+                self._held[row] >= 0
+                or not 0 <= brick < m
+                or self.brick_state[brick] == _HELD
+                or self.brick_holder[brick] >= 0
+                or not self._in_reach(row, *self.brick_xy[brick].tolist())
+            ):
+                return Status.FAILURE
+            self.brick_holder[brick] = row
+            self._act_kind[row] = _PICK
+            self._acting[row] = None
+            self._act_target[row] = (brick, -1)
+            self._act_timer[row] = self.config.pick_ticks
+        self._act_timer[row] -= 1
+        if self._act_timer[row] > 0:
+            return Status.RUNNING
+        self._act_kind[row] = _NO_ACT
+        self._acting.pop(row, None)
+        if self.rng.random() < self.config.p_pick_fail:
+            self.brick_holder[brick] = -1
+            return Status.FAILURE
+        if self.brick_state[brick] == _SLOT:
+            self.slot_brick[self.layout.area_order[self.brick_area[brick]]][
+                self.brick_slot[brick]
+            ] = -1
+        self.brick_state[brick] = _HELD
+        self.brick_area[brick] = -1
+        self.brick_slot[brick] = -1
+        self._held[row] = brick
+        self._bricks_moved()
+        return Status.SUCCESS
+
+    def _place(self, row: int, area: str, slot: int) -> Status:
+        self._act_touched[row] = True
+        self._a.mode[row] = _HALT
+        ai = self.layout.area_order.index(self._check_area(area))
+        key = (ai, slot)
+        if not (self._act_kind[row] == _PLACE and self._act_target[row] == key):
+            self._cancel_action(row)
+            slots = self.slot_brick[area]
+            if (
+                self._held[row] < 0
+                or not 0 <= slot < len(slots)
+                or slots[slot] >= 0
+                or not self._in_reach(row, *self._slot_lists[area][slot])
+            ):
+                return Status.FAILURE
+            self._act_kind[row] = _PLACE
+            self._acting[row] = None
+            self._act_target[row] = key
+            self._act_timer[row] = self.config.place_ticks
+        self._act_timer[row] -= 1
+        if self._act_timer[row] > 0:
+            return Status.RUNNING
+        self._act_kind[row] = _NO_ACT
+        self._acting.pop(row, None)
+        slots = self.slot_brick[area]
+        brick = self._held[row]
+        if slots[slot] >= 0 or brick < 0:
+            return Status.FAILURE
+        slots[slot] = brick
+        self._held[row] = -1
+        self.brick_holder[brick] = -1
+        self.brick_state[brick] = _SLOT
+        self.brick_area[brick] = ai
+        self.brick_slot[brick] = slot
+        self.brick_xy[brick] = self._slots[area][slot]
+        self._bricks_moved()
+        self._record(row, brick, area)
+        return Status.SUCCESS
+
+    def _put_down(self, row: int) -> Status:
+        self._act_touched[row] = True
+        self._a.mode[row] = _HALT
+        if self._act_kind[row] != _PUT:
+            self._cancel_action(row)
+            if self._held[row] < 0:
+                return Status.FAILURE
+            self._act_kind[row] = _PUT
+            self._acting[row] = None
+            self._act_timer[row] = self.config.place_ticks
+        self._act_timer[row] -= 1
+        if self._act_timer[row] > 0:
+            return Status.RUNNING
+        self._act_kind[row] = _NO_ACT
+        self._acting.pop(row, None)
+        brick = self._held[row]
+        if brick < 0:
+            return Status.FAILURE
+        x, y = self._pos_list[row]
+        h = self._heading_list[row]
+        ahead = self.config.radius + 0.05
+        xy = np.clip(
+            [x + ahead * math.cos(h), y + ahead * math.sin(h)],
+            -np.asarray(self.layout.arena) / 2,
+            np.asarray(self.layout.arena) / 2,
+        )
+        self._held[row] = -1
+        self.brick_holder[brick] = -1
+        self.brick_state[brick] = _FLOOR
+        self.brick_xy[brick] = xy
+        self._bricks_moved()
+        self._record(row, brick, FIELD)
+        return Status.SUCCESS
+
+    def _record(self, row: int, brick: int, area: str) -> None:
+        colour = BRICK_COLORS[self.brick_colour[brick]]
+        self.deliveries.append(Delivery(self.tick, self._a.ids[row], colour, area))
+
+    def _slot_states(self, row: int, area: str) -> np.ndarray:
+        slots = self._slots[self._check_area(area)]
+        x, y = self._pos_list[row]
+        seen = np.sum((slots - (x, y)) ** 2, axis=1) <= self.config.sense_range**2
+        occ = self.slot_brick[area] >= 0
+        out = np.full(len(slots), SLOT_UNSEEN, np.int8)
+        out[seen & occ] = SLOT_OCCUPIED
+        out[seen & ~occ] = SLOT_FREE
+        return out
+
+
+class FlatRobot:
+    """One robot's skills in a :class:`FlatWorld` (implements pgswarm.behaviors.skills.Skills).
+
+    Motion calls set the robot's intent for the world's next step; a robot whose behaviour
+    issues no motion call in a tick stands still.
+    """
+
+    __slots__ = ("_row", "_world", "agent_id")
+
+    def __init__(self, world: FlatWorld, row: int):
+        self._world = world
+        self._row = row
+        self.agent_id = world._a.ids[row]
+
+    @property
+    def reach(self) -> float:
+        """Arm reach from the robot's centre [m]."""
+        return self._world.config.reach
+
+    def pose(self) -> tuple[float, float, float]:
+        """Pose (x [m], y [m], heading [rad]); exact in the flat world."""
+        x, y = self._world._pos_list[self._row]
+        return (x, y, self._world._heading_list[self._row])
+
+    def drive_to(self, x: float, y: float, tolerance: float) -> Status:
+        """One tick toward (x, y) [m]; SUCCESS (halted) once within tolerance [m]."""
+        w = self._world
+        px, py = w._pos_list[self._row]
+        if (x - px) ** 2 + (y - py) ** 2 <= tolerance * tolerance:
+            w._a.mode[self._row] = _HALT
+            return Status.SUCCESS
+        w._a.mode[self._row] = _DRIVE
+        g = w._a.goal[self._row]
+        g[0] = x
+        g[1] = y
+        return Status.RUNNING
+
+    def wander(self, region: str) -> None:
+        """One tick of wandering inside the named region."""
+        w = self._world
+        w._a.region[self._row] = w._region_index(region)
+        w._a.mode[self._row] = _WANDER
+
+    def halt(self) -> None:
+        """Stand still this tick."""
+        self._world._a.mode[self._row] = _HALT
+
+    def visible_bricks(self, colour: str | None = None) -> list[Sighting]:
+        """Bricks in view now (range and field of view), nearest first."""
+        if colour is not None:
+            self._world._check_colour(colour)
+        return self._world._visible(self._row, colour)
+
+    def pick(self, handle: int) -> Status:
+        """Grasp a seen brick (multi-tick)."""
+        return self._world._pick(self._row, handle)
+
+    def holding(self) -> str | None:
+        """Colour of the held brick, or None."""
+        b = self._world._held[self._row]
+        return None if b < 0 else BRICK_COLORS[self._world.brick_colour[b]]
+
+    def place(self, area: str, slot: int) -> Status:
+        """Place the held brick into a slot (multi-tick)."""
+        return self._world._place(self._row, area, slot)
+
+    def put_down(self) -> Status:
+        """Put the held brick on the floor in front (multi-tick)."""
+        return self._world._put_down(self._row)
+
+    def region(self, name: str) -> Region:
+        """A region of the map by name ('field' or an area)."""
+        w = self._world
+        return w._regions[w.region_names[w._region_index(name)]]
+
+    def slots(self, area: str) -> np.ndarray:
+        """(capacity, 2) slot centres of an area [m]."""
+        return self._world._slots[self._world._check_area(area)]
+
+    def slot_states(self, area: str) -> np.ndarray:
+        """(capacity,) int8 slot states as seen now (SLOT_FREE / SLOT_OCCUPIED / SLOT_UNSEEN)."""
+        return self._world._slot_states(self._row, area)

@@ -1,0 +1,144 @@
+"""collect(item, source, destination) on a tiny flat layout, the registry, and bad parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pgswarm.behaviors import Collect, Phase, Status, behavior_names, make_factory
+from pgswarm.errors import ConfigError
+from pgswarm.flat import FlatWorld
+from pgswarm.scenario import Area, Layout, Region
+
+
+def tiny_layout(red: int = 3, green: int = 2, capacity: int = 3) -> Layout:
+    """A 3 x 2 m arena: field in the south, one area of ``capacity`` slots on the north wall."""
+    return Layout(
+        name="tiny",
+        arena=(3.0, 2.0),
+        wall_height=0.3,
+        field=Region((0.0, -0.45), (2.8, 1.0)),
+        areas={"area1": Area((0.0, 0.95), (0.6, 0.04), "area1", capacity)},
+        area_order=("area1",),
+        bricks={"red": red, "green": green},
+        robots=1,
+        tags=(),
+        sensor=None,
+    )
+
+
+def run_until(world: FlatWorld, behaviours: list[Collect], successes: int, limit: int) -> int:
+    """Tick behaviours and world until ``successes`` SUCCESS results; returns the ticks used."""
+    got = 0
+    for tick in range(limit):
+        for b in behaviours:
+            if b.tick() is Status.SUCCESS:
+                got += 1
+        world.step()
+        if got >= successes:
+            return tick + 1
+    raise AssertionError(f"only {got} of {successes} successes in {limit} ticks")
+
+
+def test_collect_fills_the_area_with_the_right_colour_only() -> None:
+    world = FlatWorld(tiny_layout(), seed=0)
+    robot = world.add_agent("a", (0.0, -0.5))
+    b = Collect(robot, "red", "field", "area1", np.random.default_rng(0))
+    run_until(world, [b], 3, 3000)
+    counts = world.area_counts()
+    assert counts[("area1", "red")] == 3 and counts[("area1", "green")] == 0
+    assert b.deliveries == 3
+    greens = [w for c, _, _, w in world.bricks() if c == "green"]
+    assert greens == ["floor", "floor"]
+    # Nothing is left to collect: the robot keeps looking and never reports another success.
+    for _ in range(300):
+        assert b.tick() is not Status.SUCCESS
+        world.step()
+
+
+def test_two_robots_share_the_work_without_double_counting() -> None:
+    world = FlatWorld(tiny_layout(red=3, green=0, capacity=3), seed=1)
+    robots = [world.add_agent("a", (-0.8, -0.5)), world.add_agent("b", (0.8, -0.5))]
+    bs = [
+        Collect(r, "red", "field", "area1", np.random.default_rng(i)) for i, r in enumerate(robots)
+    ]
+    run_until(world, bs, 3, 3000)
+    assert world.area_counts()[("area1", "red")] == 3
+    assert sum(b.deliveries for b in bs) == 3
+
+
+def test_collect_empties_an_area_into_the_field() -> None:
+    layout = tiny_layout(red=3, green=0)
+    world = FlatWorld(layout, seed=2)
+    robot = world.add_agent("a", (0.0, -0.5))
+    fill = Collect(robot, "red", "field", "area1", np.random.default_rng(0))
+    run_until(world, [fill], 3, 3000)
+    fill.stop()
+    empty = Collect(robot, "red", "area1", "field", np.random.default_rng(1))
+    run_until(world, [empty], 3, 3000)
+    assert world.area_counts()[("area1", "red")] == 0
+    for _, x, y, where in world.bricks():
+        assert where == "floor" and bool(layout.field.contains(np.array([x, y])))
+
+
+def test_stop_keeps_the_brick_and_a_new_colour_discards_it_in_the_field() -> None:
+    layout = tiny_layout(red=1, green=1)
+    world = FlatWorld(layout, seed=3)
+    robot = world.add_agent("a", (0.0, -0.5))
+    red = Collect(robot, "red", "field", "area1", np.random.default_rng(0))
+    for _ in range(2000):
+        red.tick()
+        world.step()
+        if robot.holding() == "red":
+            break
+    assert robot.holding() == "red"
+    red.stop()
+    world.step()
+    assert robot.holding() == "red"  # kept (documented choice)
+    green = Collect(robot, "green", "field", "area1", np.random.default_rng(1))
+    statuses = []
+    for _ in range(3000):
+        statuses.append(green.tick())
+        world.step()
+        if world.area_counts()[("area1", "green")] == 1:
+            break
+    assert statuses.count(Status.SUCCESS) == 1  # the discard was not a delivery
+    assert world.area_counts()[("area1", "red")] == 0
+    red_brick = next(b for b in world.bricks() if b[0] == "red")
+    assert red_brick[3] == "floor" and bool(layout.field.contains(np.array(red_brick[1:3])))
+
+
+def test_a_held_brick_of_the_item_colour_is_delivered_directly() -> None:
+    world = FlatWorld(tiny_layout(red=1, green=0), seed=4)
+    robot = world.add_agent("a", (0.0, -0.5))
+    world.set_brick(0, 0.2, -0.5)
+    while robot.pick(0) is Status.RUNNING:
+        pass
+    b = Collect(robot, "red", "field", "area1", np.random.default_rng(0))
+    b.tick()
+    assert b.phase is Phase.DELIVER
+    run_until(world, [b], 1, 1000)
+    assert world.area_counts()[("area1", "red")] == 1
+
+
+def test_bad_parameters_name_the_key_and_the_choices() -> None:
+    world = FlatWorld(tiny_layout(), seed=0)
+    robot = world.add_agent("a")
+    factory = make_factory(robot, seed=0)
+    with pytest.raises(ConfigError, match=r"unknown behaviour 'dance'.*'collect'"):
+        factory("dance", {})
+    with pytest.raises(ConfigError, match="'destination' missing"):
+        factory("collect", {"item": "red", "source": "field"})
+    with pytest.raises(ConfigError, match="'colour' unknown"):
+        factory(
+            "collect", {"item": "red", "source": "field", "destination": "area1", "colour": "x"}
+        )
+    with pytest.raises(ConfigError, match=r"unknown item 'blue'.*'red'"):
+        factory("collect", {"item": "blue", "source": "field", "destination": "area1"})
+    with pytest.raises(ConfigError, match=r"unknown region 'area7'.*'area1', 'field'"):
+        factory("collect", {"item": "red", "source": "area7", "destination": "field"})
+    with pytest.raises(ConfigError, match="both 'field'"):
+        factory("collect", {"item": "red", "source": "field", "destination": "field"})
+    assert "collect" in behavior_names()
+    b = factory("collect", {"item": "red", "source": "field", "destination": "area1"})
+    assert b.name == "collect"

@@ -1,0 +1,228 @@
+"""The flat world: no overlap, speed limit, sensing, pick/place rules, adding/removing robots."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pgswarm.behaviors import SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Status
+from pgswarm.errors import ConfigError
+from pgswarm.flat import LOCOBOT_RADIUS, FlatConfig, FlatWorld, WorldError
+from pgswarm.scenario import Area, Layout, Region, load_scenario
+
+
+def tiny_layout(red: int = 2, green: int = 1, capacity: int = 3) -> Layout:
+    """A 3 x 2 m arena: field in the south half, one area of ``capacity`` slots on the north wall."""
+    return Layout(
+        name="tiny",
+        arena=(3.0, 2.0),
+        wall_height=0.3,
+        field=Region((0.0, -0.5), (2.8, 0.9)),
+        areas={"area1": Area((0.0, 0.95), (0.6, 0.04), "area1", capacity)},
+        area_order=("area1",),
+        bricks={"red": red, "green": green},
+        robots=1,
+        tags=(),
+        sensor=None,
+    )
+
+
+def pairwise_min(xy: np.ndarray) -> float:
+    d = np.sqrt(((xy[:, None] - xy[None]) ** 2).sum(-1))
+    np.fill_diagonal(d, np.inf)
+    return float(d.min())
+
+
+def test_crowd_never_overlaps_and_respects_speed_limit() -> None:
+    layout = load_scenario("brick_layering").layout("large")
+    world = FlatWorld(layout, seed=3)
+    robots = [world.add_agent(f"r{i}") for i in range(40)]
+    cfg = world.config
+    # Everyone drives to one point near the rows: a jam that pushes robots against each other.
+    prev = np.array([world.pose_of(f"r{i}")[:2] for i in range(40)])
+    for t in range(250):
+        for i, r in enumerate(robots):
+            if i % 4 == 0:
+                r.wander("field")
+            else:
+                r.drive_to(0.0, 3.9, tolerance=0.05)
+        world.step()
+        xy = np.array([world.pose_of(f"r{i}")[:2] for i in range(40)])
+        assert pairwise_min(xy) >= 2 * LOCOBOT_RADIUS - 1e-9, f"overlap at tick {t}"
+        step = np.sqrt(((xy - prev) ** 2).sum(-1))
+        assert step.max() <= cfg.max_speed * cfg.dt + 1e-9, f"too fast at tick {t}"
+        half = np.asarray(layout.arena) / 2 - LOCOBOT_RADIUS
+        assert np.all(np.abs(xy) <= half + 1e-9)
+        prev = xy
+    # The jam moved robots toward the goal (the world is not frozen).
+    assert np.mean(xy[:, 1]) > 1.5
+
+
+def test_single_robot_reaches_goal_at_full_speed() -> None:
+    world = FlatWorld(tiny_layout(), seed=0)
+    r = world.add_agent("a", (-1.0, -0.5))
+    ticks = 0
+    while r.drive_to(1.0, -0.5, tolerance=0.05) is Status.RUNNING:
+        world.step()
+        ticks += 1
+        assert ticks < 1000
+    cfg = world.config
+    # 1.95 m at 0.3 m/s with a 0.2 s tick: about 33 ticks, a few more for turning.
+    assert math.ceil(1.95 / (cfg.max_speed * cfg.dt)) <= ticks <= 45
+    x, y, _ = r.pose()
+    assert math.hypot(x - 1.0, y + 0.5) <= 0.05
+
+
+def test_pick_only_within_reach_and_takes_pick_ticks() -> None:
+    world = FlatWorld(tiny_layout(red=1, green=0), seed=1)
+    world.set_brick(0, 0.0, -0.5)
+    r = world.add_agent("a", (-1.0, -0.5))
+    assert r.pick(0) is Status.FAILURE  # 1 m away: out of reach
+    world.set_pose("a", -(r.reach + 0.02), -0.5)
+    assert r.pick(0) is Status.FAILURE  # just out of reach
+    world.step()
+    world.set_pose("a", -0.9 * r.reach, -0.5)
+    statuses = [r.pick(0) for _ in range(world.config.pick_ticks)]
+    assert statuses[:-1] == [Status.RUNNING] * (world.config.pick_ticks - 1)
+    assert statuses[-1] is Status.SUCCESS
+    assert r.holding() == "red"
+    assert world.bricks()[0][3] == "held"
+    assert r.pick(0) is Status.FAILURE  # hand full / brick held
+
+
+def test_two_robots_cannot_take_the_same_brick() -> None:
+    world = FlatWorld(tiny_layout(red=1, green=0), seed=1)
+    world.set_brick(0, 0.0, -0.5)
+    a = world.add_agent("a", (-0.25, -0.5))
+    b = world.add_agent("b", (0.25, -0.5))
+    assert a.pick(0) is Status.RUNNING
+    assert b.pick(0) is Status.FAILURE  # already being grasped
+
+
+def test_abandoned_grasp_releases_the_brick() -> None:
+    world = FlatWorld(tiny_layout(red=1, green=0), seed=1)
+    world.set_brick(0, 0.0, -0.5)
+    a = world.add_agent("a", (-0.25, -0.5))
+    b = world.add_agent("b", (0.25, -0.5))
+    assert a.pick(0) is Status.RUNNING
+    world.step()  # a keeps grasping this tick (pick was called)
+    world.step()  # a did not call pick: its claim lapses
+    assert b.pick(0) is Status.RUNNING
+
+
+def test_place_into_slot_and_slot_states() -> None:
+    layout = tiny_layout(red=2, green=0, capacity=3)
+    world = FlatWorld(layout, seed=2)
+    slots = layout.areas["area1"].slots()
+    r = world.add_agent("a", (float(slots[0, 0]), 0.7))
+    assert r.place("area1", 0) is Status.FAILURE  # nothing held
+    world.set_brick(0, float(slots[0, 0]) + 0.1, 0.7)
+    while (st := r.pick(0)) is Status.RUNNING:
+        pass
+    assert st is Status.SUCCESS
+    while (st := r.place("area1", 0)) is Status.RUNNING:
+        pass
+    assert st is Status.SUCCESS
+    assert world.area_counts()[("area1", "red")] == 1
+    states = r.slot_states("area1")
+    assert states[0] == SLOT_OCCUPIED and set(states[1:].tolist()) <= {SLOT_FREE, SLOT_UNSEEN}
+    # A second brick cannot go into the occupied slot.
+    world.set_brick(1, float(slots[0, 0]) - 0.1, 0.7)
+    while r.pick(1) is Status.RUNNING:
+        pass
+    assert r.holding() == "red"
+    while (st := r.place("area1", 0)) is Status.RUNNING:
+        pass
+    assert st is Status.FAILURE
+    assert r.holding() == "red"
+    with pytest.raises(ConfigError, match="area1"):
+        r.place("area9", 0)
+
+
+def test_slots_far_away_are_unseen() -> None:
+    world = FlatWorld(load_scenario("brick_layering").layout("large"), seed=0)
+    r = world.add_agent("a", (0.0, -3.0))
+    assert set(r.slot_states("area1").tolist()) == {SLOT_UNSEEN}
+
+
+def test_sensing_range_and_field_of_view() -> None:
+    world = FlatWorld(tiny_layout(red=2, green=1), seed=0)
+    r = world.add_agent("a", (0.0, -0.5))
+    world.set_pose("a", 0.0, -0.5, heading=0.0)  # facing +x
+    world.set_brick(0, 1.0, -0.5)  # ahead, in range
+    world.set_brick(1, -1.0, -0.5)  # behind
+    world.set_brick(2, 1.0, -0.4)  # green, ahead
+    seen = r.visible_bricks()
+    assert [s.handle for s in seen] == [0, 2]
+    assert [s.colour for s in r.visible_bricks("red")] == ["red"]
+    assert seen[0].area is None and seen[0].distance == pytest.approx(1.0)
+    world.set_brick(0, 0.0 + world.config.sense_range + 0.1, -0.5)
+    assert [s.handle for s in r.visible_bricks("red")] == []
+
+
+def test_add_and_remove_agents() -> None:
+    world = FlatWorld(tiny_layout(), seed=4)
+    world.add_agent("a")
+    world.add_agent("b")
+    with pytest.raises(WorldError, match="already exists"):
+        world.add_agent("a")
+    world.step()
+    world.remove_agent("a")
+    assert world.agent_ids == ["b"]
+    assert set(world.positions()) == {"b"}
+    with pytest.raises(WorldError, match="no robot 'a'"):
+        world.remove_agent("a")
+    world.add_agent("c")
+    world.step()
+    assert world.agent_ids == ["b", "c"]
+
+
+def test_removed_robot_returns_its_brick_to_the_field() -> None:
+    layout = tiny_layout(red=1, green=0)
+    world = FlatWorld(layout, seed=5)
+    world.set_brick(0, 0.0, -0.5)
+    r = world.add_agent("a", (0.2, -0.5))
+    while r.pick(0) is Status.RUNNING:
+        pass
+    assert r.holding() == "red"
+    world.remove_agent("a")
+    _, x, y, where = world.bricks()[0]
+    assert where == "floor" and bool(layout.field.contains(np.array([x, y])))
+
+
+def test_remove_from_areas_scatters_in_the_field() -> None:
+    layout = tiny_layout(red=2, green=1, capacity=3)
+    world = FlatWorld(layout, seed=6)
+    slots = layout.areas["area1"].slots()
+    r = world.add_agent("a", (float(slots[1, 0]), 0.75))
+    for b, slot in ((0, 0), (1, 1), (2, 2)):  # red, red, green into the slots
+        world.set_brick(b, float(slots[slot, 0]), 0.75)
+        while r.pick(b) is Status.RUNNING:
+            pass
+        while r.place("area1", slot) is Status.RUNNING:
+            pass
+    assert world.area_counts()[("area1", "red")] == 2
+    assert world.remove_from_areas("red") == 2
+    counts = world.area_counts()
+    assert counts[("area1", "red")] == 0 and counts[("area1", "green")] == 1
+    for colour, x, y, where in world.bricks():
+        if colour == "red":
+            assert where == "floor" and bool(layout.field.contains(np.array([x, y])))
+
+
+def test_same_seed_same_world() -> None:
+    layout = load_scenario("brick_layering").layout("physical")
+    a, b = FlatWorld(layout, seed=9), FlatWorld(layout, seed=9)
+    assert np.array_equal(a.brick_xy, b.brick_xy)
+    c = FlatWorld(layout, seed=10)
+    assert not np.array_equal(a.brick_xy, c.brick_xy)
+    assert all(bool(layout.field.contains(xy)) for xy in a.brick_xy)
+
+
+def test_bricks_per_colour_override_and_config() -> None:
+    layout = load_scenario("brick_layering").layout("physical")
+    world = FlatWorld(layout, seed=0, config=FlatConfig(dt=0.1), bricks_per_colour=2)
+    assert len(world.bricks()) == 8
+    assert world.config.dt == 0.1

@@ -1,0 +1,224 @@
+"""The runner: completion in the flat world, the paper's adaptability replans, churn, determinism."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from pgswarm.errors import ConfigError
+from pgswarm.runner import (
+    ChurnEvent,
+    CountEvent,
+    RemoveEvent,
+    RunOptions,
+    parse_events,
+    run,
+)
+
+# The replanned plans the paper reports (section 4.3), as prefixes of the new plans' text.
+PAPER_REPLANS = {
+    2: "(empty-area2 yellow-brick) -> (fill-area1 red-brick) -> (fill-area2 yellow-brick)",
+    3: "(empty-area3 green-brick) -> (empty-area2 yellow-brick) -> (fill-area1 red-brick)",
+    4: "(empty-area4 white-brick) -> (empty-area3 green-brick) -> (empty-area2 yellow-brick) "
+    "-> (fill-area1 red-brick)",
+}
+
+
+def check_complete(result, bricks_per_area: int) -> None:  # type: ignore[no-untyped-def]
+    assert result.completed and result.world_goal
+    for area, colour in (("area1", "red"), ("area2", "yellow"), ("area3", "green")):
+        assert result.area_counts[area] == {colour: bricks_per_area}
+        assert result.deliveries[area][colour] >= bricks_per_area
+    assert result.agreement["agreed"] and result.agreement["done"] == result.agents_final
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_brick_layering_completes_with_4_agents_physical(seed: int) -> None:
+    result = run(RunOptions("brick_layering", layout="physical", agents=4, seed=seed))
+    check_complete(result, 4)
+    assert result.deliveries_total == 16
+    assert result.replans >= 4  # each agent replans (or adopts) after every step
+    assert 100 < result.ticks < 5000
+    assert result.plans()[0] == (
+        "(fill-area1 red-brick) -> (fill-area2 yellow-brick) -> (fill-area3 green-brick) "
+        "-> (fill-area4 white-brick)"
+    )
+
+
+def test_brick_layering_completes_with_32_agents() -> None:
+    result = run(RunOptions("brick_layering", layout="large", agents=32, seed=3, bricks_per_area=6))
+    check_complete(result, 6)
+    assert result.agents_final == 32
+    assert sum(p["deliveries"] for p in result.periods) == result.deliveries_total
+
+
+def test_more_agents_finish_sooner() -> None:
+    few = run(RunOptions("brick_layering", layout="large", agents=2, seed=5, bricks_per_area=6))
+    many = run(RunOptions("brick_layering", layout="large", agents=16, seed=5, bricks_per_area=6))
+    assert few.completed and many.completed
+    assert many.ticks < few.ticks
+
+
+@pytest.mark.parametrize("step", [2, 3, 4])
+def test_adaptability_replans_follow_the_paper(step: int) -> None:
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=16,
+            seed=0,
+            bricks_per_area=4,
+            events=(f"remove-red@step{step}+20",),
+        )
+    )
+    kinds = [e["kind"] for e in result.events]
+    assert kinds[:2] == ["remove", "notify"]
+    removed, notified = result.events[0], result.events[1]
+    assert removed["bricks"] == 4 and notified["tick"] >= removed["tick"] + 20
+    plans = result.plans()
+    replanned = [p for p in plans if p.startswith("(empty-")]
+    assert replanned and replanned[0].startswith(PAPER_REPLANS[step])
+    # The swarm undid and redid the work, and finished with the right rows in the world.
+    check_complete(result, 4)
+    assert result.deliveries["area1"]["red"] == 8
+
+
+def test_robustness_churn_runs_to_completion() -> None:
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=8,
+            seed=2,
+            bricks_per_area=6,
+            events=("churn:500:4-12",),
+            max_ticks=20_000,
+        )
+    )
+    check_complete(result, 6)
+    counts = [p["agents"] for p in result.periods]
+    assert all(4 <= c <= 12 for c in counts) and len(set(counts)) > 1
+    assert all(p["end"] - p["start"] == 500 for p in result.periods[:-1])
+    assert [e["kind"] for e in result.events].count("churn") == len(result.periods) - 1
+
+
+def test_agents_added_and_removed_at_ticks() -> None:
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="physical",
+            agents=3,
+            seed=4,
+            events=("agents+2@tick50", "agents-1@tick120"),
+        )
+    )
+    check_complete(result, 4)
+    assert [e["agents"] for e in result.events] == [5, 4]
+    assert result.agents_final == 4
+
+
+def test_same_seed_same_json_and_other_seed_differs() -> None:
+    opts = RunOptions(
+        "brick_layering", layout="physical", agents=4, seed=7, events=("remove-red@step2+5",)
+    )
+    a, b = run(opts).to_json(), run(opts).to_json()
+    assert a == b
+    data = json.loads(a)
+    assert data["fidelity"] == "flat" and data["seed"] == 7 and data["world"] == "flat"
+    assert data["options"]["events"] == ["remove-red@step2+5"]
+    other = run(RunOptions("brick_layering", layout="physical", agents=4, seed=8)).to_json()
+    assert json.loads(other)["ticks"] != data["ticks"] or other != a
+
+
+def test_tick_limit_reports_not_completed() -> None:
+    result = run(RunOptions("brick_layering", layout="physical", agents=2, seed=0, max_ticks=50))
+    assert not result.completed and result.ticks == 50
+
+
+def test_parse_events_forms() -> None:
+    events = parse_events(["remove-red@step2+200,churn:500:4-64", "agents+3@tick10"])
+    assert events == (
+        RemoveEvent("red", ("step", 2), 200),
+        ChurnEvent(500, 4, 64, False),
+        CountEvent(3, 10),
+    )
+    assert parse_events(["churn:500:4-64:x2", "remove-red@tick30"]) == (
+        ChurnEvent(500, 4, 64, True),
+        RemoveEvent("red", ("tick", 30), 0),
+    )
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ("explode@tick3", "valid forms: remove-COLOUR@stepK"),
+        ("remove-blue@step2", "unknown colour 'blue'"),
+        ("remove-red@step0", "steps count from 1"),
+        ("churn:500:64-4", "LO <= HI"),
+        ("churn:5:1-2,churn:6:1-2", "at most one churn"),
+    ],
+)
+def test_parse_events_errors(spec: str, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        parse_events([spec])
+
+
+def test_bad_options_are_config_errors() -> None:
+    with pytest.raises(ConfigError, match="twin backend is not available yet"):
+        run(RunOptions("brick_layering", world="twin"))
+    with pytest.raises(ConfigError, match="unknown world 'moon'"):
+        run(RunOptions("brick_layering", world="moon"))
+    with pytest.raises(ConfigError, match="no layout 'huge'"):
+        run(RunOptions("brick_layering", layout="huge"))
+    with pytest.raises(ConfigError, match="has none"):
+        run(RunOptions("two_walls", layout="physical", events=("remove-red@step1",)))
+    with pytest.raises(ConfigError, match="initial plan has 4 steps"):
+        run(RunOptions("brick_layering", layout="physical", events=("remove-red@step5",)))
+    with pytest.raises(ConfigError, match="at least one agent"):
+        run(RunOptions("brick_layering", layout="physical", agents=0))
+
+
+def test_two_walls_completes_with_two_groups() -> None:
+    result = run(RunOptions("two_walls", layout="physical", agents=4, seed=1))
+    assert result.completed and result.world_goal
+    assert " + " in result.plans()[0]  # parallel actions: two groups
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("agents", [4, 32])
+def test_full_256_brick_run_completes(agents: int) -> None:
+    result = run(RunOptions("brick_layering", layout="large", agents=agents, seed=11))
+    check_complete(result, 64)
+    assert result.deliveries_total == 256
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("step", [2, 3, 4])
+def test_full_adaptability_run_32_agents(step: int) -> None:
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=32,
+            seed=12,
+            events=(f"remove-red@step{step}+200",),
+        )
+    )
+    check_complete(result, 64)
+    assert any(p.startswith(PAPER_REPLANS[step]) for p in result.plans())
+
+
+@pytest.mark.slow
+def test_full_robustness_churn_4_to_64() -> None:
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=32,
+            seed=13,
+            events=("churn:500:4-64",),
+        )
+    )
+    check_complete(result, 64)
+    assert len({p["agents"] for p in result.periods}) > 1
