@@ -121,7 +121,7 @@ layouts:
       - {id: 1, position: [1.20, 0.00, 0.15], facing: [-1, 0], size: 0.12}
       - {id: 2, position: [0.00, -1.00, 0.15], facing: [0, 1], size: 0.12}
       - {id: 3, position: [-1.20, 0.00, 0.15], facing: [1, 0], size: 0.12}
-    sensor: {position: [0.45, 0.80], range: 0.6}
+    sensor: {position: [0.0, 0.6], range: 0.8}
 
   # The paper's simulation runs: 256 bricks (64 per area), 4 to 64 agents.
   large:
