@@ -1,8 +1,12 @@
-"""``pgswarm demo``: plan the default scenario (Brick Layering) and the paper's replans.
+"""``pgswarm demo``: the main job, headless, on the default scenario (Brick Layering).
 
-Until the worlds exist this prints the shared plan every robot computes, then the paper's
-adaptability experiment: after plan step 2, 3 or 4 the red layer is taken out of area1 and each
-robot replans from the observed state, prepending the actions that clear the rows in front.
+1. The shared plan every robot computes, then the paper's adaptability experiment: after plan
+   step 2, 3 or 4 the red layer is taken out of area1 and each robot replans from the observed
+   state, prepending the actions that clear the rows in front.
+2. The mission run to completion by a 16-agent swarm in the flat world (summary, JSON, PNG).
+3. The MuJoCo twin of the scenario rendered from above and from robot r0's camera.
+
+Everything written goes to ``--out`` (default out/demo/). ``--plan-only`` stops after 1.
 """
 
 from __future__ import annotations
@@ -34,6 +38,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--scenario", default=DEFAULT_SCENARIO, help=f"scenario name (default {DEFAULT_SCENARIO})"
     )
+    p.add_argument("--plan-only", action="store_true", help="print the plans, run no world")
+    p.add_argument("--agents", type=int, default=16, help="flat-world swarm size (default 16)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the runs (default 0)")
+    p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     p.set_defaults(func=run_demo)
 
 
@@ -80,8 +88,48 @@ def run_demo(args: argparse.Namespace) -> int:
         f"plan ({plan.info['time_s'] * 1e3:.1f} ms, GraphPlan, step-optimal):"
     )
     print("\n".join(_lines(plan.steps)))
-    if "area1-contains" not in problem.domain.predicates:
+    if "area1-contains" in problem.domain.predicates:
+        _print_adaptability(problem, plan)
+    if getattr(args, "plan_only", True):
         return 0
+    return _run_worlds(scenario.name, args)
+
+
+def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
+    """Run the flat-world mission and render the twin through the CLI's own commands."""
+    from pathlib import Path
+
+    from pgswarm.cli import main as cli
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"\nThe swarm at work: {args.agents} agents in the flat world (paper's sizes)")
+    code = cli(
+        [
+            "run",
+            scenario,
+            "--world",
+            "flat",
+            "--agents",
+            str(args.agents),
+            "--seed",
+            str(args.seed),
+            "--png",
+            str(out / "flat.png"),
+            "--json",
+            str(out / "flat.json"),
+        ]
+    )
+    if code != 0:
+        return code
+    print("\nThe MuJoCo twin (rendered headless):")
+    return cli(["view", scenario, "--seed", str(args.seed), "--png", str(out / "twin.png")])
+
+
+def _print_adaptability(problem: PlanningProblem, plan: ParallelPlan) -> None:
+    """The paper's experiment 3: replans after the red layer is removed after step 2, 3, 4."""
+    from pgswarm.planning import make_plan
+
     print(
         "\nAdaptability (paper, experiment 3): the red layer is removed from area1 after a "
         "step;\nthe sensor tells the robots, and each replans from what it now knows:"
@@ -101,4 +149,3 @@ def run_demo(args: argparse.Namespace) -> int:
             )
         )
         print("\n".join(_lines(replan.steps, "    ")))
-    return 0

@@ -13,7 +13,7 @@ from pgswarm.scenario import load_scenario
 
 
 def test_demo_prints_plan_and_replans(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo"]) == 0
+    assert main(["demo", "--plan-only"]) == 0
     out = capsys.readouterr().out
     assert "step 1: (fill-area1 red-brick)" in out
     assert "step 4: (fill-area4 white-brick)" in out
@@ -26,7 +26,7 @@ def test_demo_prints_plan_and_replans(capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_run_demo_other_scenario(capsys: pytest.CaptureFixture[str]) -> None:
-    assert run_demo(argparse.Namespace(scenario="two_walls")) == 0
+    assert run_demo(argparse.Namespace(scenario="two_walls", plan_only=True)) == 0
     out = capsys.readouterr().out
     assert "(fill-north1 red-brick)  (fill-south1 green-brick)   [2 groups]" in out
     assert "Adaptability" not in out
@@ -41,3 +41,12 @@ def test_adaptability_state_matches_the_problem_files() -> None:
         expected = load_problem(sc.domain_path, sc.directory / f"problems/after_step{k}.pddl")
         assert state == expected.initial
         assert Atom("area1-empty") in state
+
+
+def test_demo_runs_the_worlds(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:  # type: ignore[no-untyped-def]
+    args = ["demo", "--agents", "8", "--out", str(tmp_path)]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "completed" in out
+    for name in ("flat.png", "flat.json", "twin.png", "twin_r0.png"):
+        assert (tmp_path / name).is_file(), name
