@@ -125,13 +125,22 @@ def _train(args: argparse.Namespace) -> int:
         torch.set_num_threads(1)
     data = DetectionSet.load(args.data)
     bar = tqdm(desc="training", unit="step", disable=args.quiet or not sys.stderr.isatty())
+    started = time.perf_counter()
+
+    interactive = sys.stderr.isatty()
+    steps_per_epoch = max(1, -(-len(data) // args.batch))
 
     def progress(step: int, total: int, losses: dict[str, float]) -> None:
         bar.total = total
         bar.update(1)
         bar.set_postfix(loss=f"{losses['loss']:.3f}")
+        if not interactive and not args.quiet and step % steps_per_epoch == 0:
+            elapsed = time.perf_counter() - started
+            print(
+                f"epoch {step // steps_per_epoch}/{args.epochs}: loss {losses['loss']:.3f}, {elapsed:.0f} s",
+                flush=True,
+            )
 
-    started = time.perf_counter()
     model, history = train_detector(
         data,
         DetectorConfig(width=args.width),
