@@ -8,6 +8,7 @@ bottom-left, bottom-right; the detector reorders them.)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -17,6 +18,25 @@ __all__ = ["TagDetection", "TagDetector"]
 
 # pupil-apriltags corner k -> OpenCV marker corner order (TL, TR, BR, BL).
 _PUPIL_TO_OPENCV = (1, 0, 3, 2)
+
+# One native detector per configuration, kept for the life of the process: destroying a
+# pupil-apriltags Detector after another one has been made can crash the process (the native
+# destroy frees the tag family before the detector), seen here in long test runs.
+_DETECTORS: dict[tuple[str, int, float, bool], Any] = {}
+
+
+def _shared_detector(family: str, threads: int, quad_decimate: float, refine_edges: bool) -> Any:
+    key = (family, threads, quad_decimate, refine_edges)
+    if key not in _DETECTORS:
+        from pupil_apriltags import Detector  # lazy: keeps `import pgswarm.perception` light
+
+        _DETECTORS[key] = Detector(
+            families=family,
+            nthreads=threads,
+            quad_decimate=quad_decimate,
+            refine_edges=int(refine_edges),
+        )
+    return _DETECTORS[key]
 
 
 @dataclass(frozen=True)
@@ -31,7 +51,7 @@ class TagDetection:
 
 
 class TagDetector:
-    """A reusable tag36h11 detector.
+    """A reusable tag36h11 detector (not for use from several threads at once).
 
     quad_decimate: detect quads on an image decimated by this factor (1 = full resolution, best
     for small tags); refine_edges: snap quad edges to strong gradients; threads: worker threads.
@@ -45,17 +65,10 @@ class TagDetector:
         threads: int = 1,
         max_hamming: int = 2,
     ):
-        from pupil_apriltags import Detector  # lazy: keeps `import pgswarm.perception` light
-
         if family != "tag36h11":
             raise PgswarmError(f"tag family '{family}' is not supported; families: 'tag36h11'")
         self.max_hamming = max_hamming
-        self._detector = Detector(
-            families=family,
-            nthreads=threads,
-            quad_decimate=quad_decimate,
-            refine_edges=int(refine_edges),
-        )
+        self._detector = _shared_detector(family, threads, float(quad_decimate), bool(refine_edges))
 
     def detect(self, image: np.ndarray) -> list[TagDetection]:
         """Detect tags. image: (H, W) uint8 grey or (H, W, 3) uint8 RGB -> detections by id."""

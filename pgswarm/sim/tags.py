@@ -9,9 +9,8 @@ Tag frame (right-handed): origin at the tag centre; x to the viewer's right and 
 as seen by someone facing the tag; z the outward normal (the layout's ``facing``, into the arena).
 
 Corner order in the tag map, written into the file too: top-left, top-right, bottom-right,
-bottom-left as seen facing the tag (OpenCV ArUco's order). pupil_apriltags reports an upright
-tag's corners as top-right, top-left, bottom-left, bottom-right: ours are its ``[1, 0, 3, 2]``
-(:data:`PUPIL_TO_MAP`).
+bottom-left as seen facing the tag (OpenCV ArUco's order). The perception's TagDetector reports
+detected corners in the same order.
 """
 
 from __future__ import annotations
@@ -27,7 +26,6 @@ from pgswarm.scenario import Layout, TagSpec
 
 __all__ = [
     "CORNER_ORDER",
-    "PUPIL_TO_MAP",
     "TAG_CELLS",
     "TAG_FAMILY",
     "tag_corners",
@@ -40,7 +38,6 @@ __all__ = [
 TAG_FAMILY = "tag36h11"
 TAG_CELLS = 8  # cells across the black square of a tag36h11 code (6 data + 2 border)
 CORNER_ORDER = ("top-left", "top-right", "bottom-right", "bottom-left")
-PUPIL_TO_MAP = (1, 0, 3, 2)  # map corner k is pupil_apriltags' corners[PUPIL_TO_MAP[k]]
 _MAX_ID = 586  # tag36h11 has 587 codes
 
 

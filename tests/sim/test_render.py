@@ -10,14 +10,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 import numpy as np
-import pupil_apriltags
 import pytest
 
 from pgswarm.errors import PgswarmError
+from pgswarm.perception import TagDetector
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.render import Renderer, camera_matrix, project
 from pgswarm.sim.scene import Scene, build_scene
-from pgswarm.sim.tags import PUPIL_TO_MAP, TAG_FAMILY, tag_corners
+from pgswarm.sim.tags import tag_corners
 
 LAYOUT = load_scenario("brick_layering").layout("physical")
 LARGE = load_scenario("two_walls").layout("large")
@@ -61,11 +61,11 @@ def _check_tag(renderer: Renderer, scene: Scene, layout, tag_id: int) -> None:
     image = renderer.rgb(scene.data, scene.robots["r0"].camera)
     assert image.shape == (HEIGHT, WIDTH, 3) and image.dtype == np.uint8
     gray = np.ascontiguousarray(image.mean(axis=2).astype(np.uint8))
-    detections = pupil_apriltags.Detector(families=TAG_FAMILY).detect(gray)
+    detections = TagDetector().detect(gray)
     assert [d.tag_id for d in detections] == [tag_id]
     tag = next(t for t in layout.tags if t.id == tag_id)
     expected = project(scene.model, scene.data, "r0/camera", tag_corners(tag), WIDTH, HEIGHT)
-    seen = detections[0].corners[list(PUPIL_TO_MAP)]
+    seen = detections[0].corners  # TagDetector gives the map's corner order
     assert np.abs(seen - expected).max() < 1.5, (seen, expected)
     side = np.linalg.norm(expected[1] - expected[0])
     assert side > 17, "tag too small to be a fair check"

@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-import pupil_apriltags
 import pytest
 import yaml
 
 from pgswarm.errors import ConfigError
+from pgswarm.perception import TagDetector
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.tags import (
     CORNER_ORDER,
-    PUPIL_TO_MAP,
-    TAG_FAMILY,
     tag_corners,
     tag_frame,
     tag_image,
@@ -35,12 +33,12 @@ def test_tag_image_decodes_to_its_id_with_upright_corners(tag_id: int) -> None:
     # The quiet border is white, the code's own border black.
     assert np.all(image[:cell] == 255) and np.all(image[cell : 2 * cell, cell:-cell] == 0)
     padded = np.pad(image, 20, constant_values=255)
-    detections = pupil_apriltags.Detector(families=TAG_FAMILY).detect(padded)
+    detections = TagDetector().detect(padded)
     assert [d.tag_id for d in detections] == [tag_id]
     lo, hi = 20 + quiet * cell, 20 + (quiet + 8) * cell
     # Upright black square: TL, TR, BR, BL in (u, v) pixel coordinates.
     expected = np.array([[lo, lo], [hi, lo], [hi, hi], [lo, hi]], dtype=float)
-    ours = detections[0].corners[list(PUPIL_TO_MAP)]
+    ours = detections[0].corners  # TagDetector gives the map's corner order
     assert np.allclose(ours, expected, atol=1.0)
 
 
