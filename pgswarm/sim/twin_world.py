@@ -1,0 +1,381 @@
+"""TwinWorld: a MuJoCo Scene with N TwinRobots, each with a RobotSkills, stepped together.
+
+The twin's counterpart of :class:`pgswarm.flat.FlatWorld` for a runner: build it from a
+layout, get each robot's skills (:meth:`TwinWorld.robot`), let behaviours tick them, then
+:meth:`TwinWorld.step` applies every robot's commands and advances the physics by one control
+period (``control_period`` [s], ``round(control_period / 0.002)`` physics steps of 2 ms).
+
+After each step the world plays the radio for the local planners: every robot's *pose estimate*
+(what it would broadcast; never ground truth unless its perception is the oracle) goes into the
+neighbour table of each robot within ``radio_range``.
+
+Perception (named, recorded in :attr:`TwinWorld.perception` and every RobotSkills):
+
+- ``oracle``: ground truth through the TwinRobot's explicitly named accessors
+  (``oracle_pose``, ``oracle_brick``), for large swarms and first physics runs;
+- ``camera``: pose from the PoseFilter with tag fixes and bricks from the detector. Not wired
+  yet: the detector has no trained weights in the repository, so it raises ConfigError.
+
+Grasping is physics only (friction holds the brick; nothing is attached).
+
+The world's own sensor (like the flat world's): :meth:`area_counts` counts the bricks resting in
+each area from their true poses; :meth:`agents_near` says who is within the sensor's range.
+Robots cannot be added or removed after construction (that needs a recompile):
+:meth:`add_agent` / :meth:`remove_agent` raise :class:`TwinWorldError`.
+:meth:`remove_from_areas` is the adaptability experiment's disturbance, as in the flat world.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import mujoco
+import numpy as np
+
+from pgswarm.errors import ConfigError, PgswarmError, choices
+from pgswarm.flat.world import Delivery
+from pgswarm.grasp import ArmKinematics, BrickEstimate, GraspConfig
+from pgswarm.scenario import BRICK_COLORS, Layout
+from pgswarm.sim.scene import Scene, SceneOptions, build_scene
+from pgswarm.sim.twin_robot import TwinRobot, step_robots
+from pgswarm.skills import (
+    PERCEPTION_LEVELS,
+    BrickObservation,
+    DriveConfig,
+    NeighbourTable,
+    RobotSkills,
+    SkillsConfig,
+)
+
+__all__ = ["OracleBricks", "OraclePose", "TwinWorld", "TwinWorldError"]
+
+
+class TwinWorldError(PgswarmError):
+    """A request the twin world cannot honour (unknown robot, add/remove)."""
+
+
+class OraclePose:
+    """ORACLE pose source: the robot's true planar pose (TwinRobot.oracle_pose)."""
+
+    perception = "oracle"
+
+    def __init__(self, robot: TwinRobot):
+        self.robot = robot
+
+    def pose(self) -> tuple[float, float, float]:
+        """True (x [m], y [m], yaw [rad])."""
+        x, y, yaw = self.robot.oracle_pose()
+        return (float(x), float(y), float(yaw))
+
+
+class OracleBricks:
+    """ORACLE brick source: every brick's true pose (TwinRobot.oracle_brick), cached per tick.
+
+    handles are indices into ``names`` (the scene's brick names, ``<colour>_<i>``).
+    """
+
+    perception = "oracle"
+
+    def __init__(self, robot: TwinRobot, names: list[str]):
+        self.robot = robot
+        self.names = names
+        self.colours = [n.rsplit("_", 1)[0] for n in names]
+        self._stamp = -1.0
+        self._cache: list[BrickObservation] = []
+
+    def observe(self) -> list[BrickObservation]:
+        """All bricks, true poses (RobotSkills applies range and field of view)."""
+        now = self.robot.time()
+        if now != self._stamp:
+            scene = self.robot.scene
+            out = []
+            for i, name in enumerate(self.names):
+                pose = scene.brick_pose(name)
+                local = BrickEstimate.from_array(self.robot.oracle_brick(name))
+                out.append(
+                    BrickObservation(
+                        i, self.colours[i], float(pose[0]), float(pose[1]), float(pose[2]), local
+                    )
+                )
+            self._cache, self._stamp = out, now
+        return self._cache
+
+    def estimate(self, handle: int) -> BrickEstimate | None:
+        """True robot-frame pose of brick ``handle`` now (None for an unknown handle)."""
+        if not 0 <= handle < len(self.names):
+            return None
+        return BrickEstimate.from_array(self.robot.oracle_brick(self.names[handle]))
+
+
+class TwinWorld:
+    """N LoCoBots and the layout's bricks in MuJoCo, with per-robot skills.
+
+    Args:
+        layout: the scenario layout.
+        robots: robot count (None: the layout's).
+        bricks: colour -> count (None: the layout's).
+        seed: placement and per-robot Generators (robot i draws from default_rng([seed, i])).
+        perception: 'oracle' or 'camera' (see the module doc).
+        control_period: time between behaviour ticks [s].
+        radio_range: neighbour broadcasts reach this far [m].
+        options: scene options (sleeping, arena).
+        drive, skills, grasp: numbers of the base skills, RobotSkills and the arm skills.
+    """
+
+    def __init__(
+        self,
+        layout: Layout,
+        robots: int | None = None,
+        bricks: Mapping[str, int] | None = None,
+        seed: int = 0,
+        perception: str = "oracle",
+        control_period: float = 0.05,
+        radio_range: float = 3.0,
+        options: SceneOptions | None = None,
+        drive: DriveConfig | None = None,
+        skills: SkillsConfig | None = None,
+        grasp: GraspConfig | None = None,
+    ):
+        if perception not in PERCEPTION_LEVELS:
+            raise ConfigError(
+                f"unknown perception '{perception}'; levels: {choices(PERCEPTION_LEVELS)}",
+                key="perception",
+            )
+        if perception == "camera":
+            raise ConfigError(
+                "perception 'camera' is not wired in the twin world yet: the brick detector has "
+                "no trained weights in pgswarm/perception/detector/weights; use 'oracle'",
+                key="perception",
+            )
+        if not (math.isfinite(control_period) and control_period > 0):
+            raise ConfigError(
+                f"control_period must be a positive number [s], got {control_period!r}",
+                key="control_period",
+            )
+        self.layout = layout
+        self.seed = seed
+        self.perception = perception
+        self.grasp_level = "physics"
+        self.radio_range = radio_range
+        self.scene: Scene = build_scene(layout, robots, bricks, seed, options)
+        self.substeps = max(1, round(control_period / self.scene.dt))
+        self.dt = self.substeps * self.scene.dt
+        self.tick = 0
+        self.deliveries: list[Delivery] = []
+        self._brick_names = list(self.scene.bricks)
+        kin = ArmKinematics()
+        self.robots: dict[str, TwinRobot] = {}
+        self.skills: dict[str, RobotSkills] = {}
+        self._tables: dict[str, NeighbourTable] = {}
+        self._logged: dict[str, int] = {}
+        self._last_colour: dict[str, str] = {}
+        self._rng = np.random.default_rng([seed, 1_000_003])
+        for i, name in enumerate(self.scene.robots):
+            robot = TwinRobot(self.scene, name)
+            table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
+            self.robots[name] = robot
+            self._tables[name] = table
+            self.skills[name] = RobotSkills(
+                robot,
+                layout,
+                OraclePose(robot),
+                OracleBricks(robot, self._brick_names),
+                table,
+                np.random.default_rng([seed, i]),
+                dt=self.dt,
+                drive=drive,
+                config=skills,
+                grasp=grasp,
+                kinematics=kin,
+            )
+            self._logged[name] = 0
+        self._broadcast()
+
+    # ----------------------------------------------------------------- robots
+
+    @property
+    def agent_ids(self) -> list[str]:
+        """Robot names, r0, r1, ..."""
+        return list(self.robots)
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self.scene.time
+
+    def robot(self, agent_id: str) -> RobotSkills:
+        """The skills of robot ``agent_id``."""
+        if agent_id not in self.skills:
+            raise TwinWorldError(f"no robot '{agent_id}'; robots: {choices(self.agent_ids)}")
+        return self.skills[agent_id]
+
+    def add_agent(self, agent_id: str, xy: tuple[float, float] | None = None) -> RobotSkills:
+        """Existing robots only: returns the skills of ``agent_id`` if it is in the scene.
+
+        Raises:
+            TwinWorldError: a robot not built into the scene (adding needs a recompile).
+        """
+        if agent_id in self.skills:
+            return self.skills[agent_id]
+        raise TwinWorldError(
+            f"the twin cannot add robot '{agent_id}' after construction; robots: "
+            f"{choices(self.agent_ids)}"
+        )
+
+    def remove_agent(self, agent_id: str) -> None:
+        """Not supported in the twin (a removed robot would need a recompile).
+
+        Raises:
+            TwinWorldError: always.
+        """
+        raise TwinWorldError(f"the twin cannot remove robot '{agent_id}' (needs a recompile)")
+
+    def set_pose(self, agent_id: str, x: float, y: float, heading: float) -> None:
+        """Put a robot at rest at (x [m], y [m], heading [rad]) on the floor (scripted set-ups);
+        resets its odometry and commands."""
+        robot = self.robots[self.robot(agent_id).robot.name]
+        index = self.scene.robot(agent_id)
+        qpos, qvel = self.scene.data.qpos, self.scene.data.qvel
+        adr, dof = index.free_qpos, index.free_dof
+        qpos[adr : adr + 2] = (x, y)
+        qpos[adr + 3 : adr + 7] = (math.cos(heading / 2), 0.0, 0.0, math.sin(heading / 2))
+        qvel[dof : dof + 6] = 0.0
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+        robot.reset()
+        self.skills[agent_id].planner.reset()
+        self._broadcast()
+
+    def set_brick(self, handle: int, x: float, y: float, yaw: float = 0.0) -> None:
+        """Put brick ``handle`` at rest on the floor at (x, y) [m], long axis at yaw [rad]."""
+        name = self._brick_names[handle]
+        b = self.scene.brick(name)
+        qpos = self.scene.data.qpos
+        qpos[b.qpos : b.qpos + 3] = (x, y, 0.0096 + 1e-4)
+        qpos[b.qpos + 3 : b.qpos + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        self.scene.data.qvel[b.dof : b.dof + 6] = 0.0
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+
+    def brick_handles(self, colour: str | None = None) -> list[int]:
+        """Handles of the bricks (of one colour, or all)."""
+        return [
+            i for i, n in enumerate(self._brick_names) if colour is None or n.startswith(colour)
+        ]
+
+    def positions(self) -> dict[str, tuple[float, float]]:
+        """True robot positions by name [m] (radio range, drawing, statistics)."""
+        out = {}
+        for n in self.robots:
+            x, y, _ = self.scene.robot_pose(n)
+            out[n] = (float(x), float(y))
+        return out
+
+    def pose_of(self, agent_id: str) -> tuple[float, float, float]:
+        """True pose (x [m], y [m], yaw [rad]) of a robot (drawing, tests)."""
+        x, y, yaw = self.scene.robot_pose(self.robot(agent_id).robot.name)
+        return (float(x), float(y), float(yaw))
+
+    def agents_near(self, xy: tuple[float, float], range_m: float) -> list[str]:
+        """Robots within range_m [m] of xy [m] (for the external sensor)."""
+        return [
+            n
+            for n, (x, y) in self.positions().items()
+            if (x - xy[0]) ** 2 + (y - xy[1]) ** 2 <= range_m**2
+        ]
+
+    def held_colour(self, agent_id: str) -> str | None:
+        """Colour of the brick the robot believes it holds."""
+        return self.robot(agent_id).holding()
+
+    # ----------------------------------------------------------------- bricks
+
+    def area_counts(self) -> dict[tuple[str, str], int]:
+        """The sensor: bricks resting (centre below 3 cm) in each area, {(area, colour): n}.
+
+        A brick counts for the first area (in layout order) whose rectangle, grown by 2 mm,
+        holds its centre.
+        """
+        out = {(a, c): 0 for a in self.layout.area_order for c in BRICK_COLORS}
+        for name in self._brick_names:
+            pose = self.scene.brick_pose(name)
+            area = self._area_of(float(pose[0]), float(pose[1]))
+            if pose[2] <= 0.03 and area is not None:
+                out[(area, name.rsplit("_", 1)[0])] += 1
+        return out
+
+    def remove_from_areas(self, colour: str, areas: tuple[str, ...] | None = None) -> int:
+        """Take every resting brick of ``colour`` out of the areas (all, or ``areas``) and put it
+        at a random spot in the field at least 0.3 m from every robot (the adaptability
+        experiment's disturbance). Returns the number of bricks moved."""
+        if colour not in BRICK_COLORS:
+            raise TwinWorldError(f"unknown colour '{colour}'; colours: {choices(BRICK_COLORS)}")
+        names = areas or self.layout.area_order
+        robots = np.array(list(self.positions().values())).reshape(-1, 2)
+        field = self.layout.field
+        moved = 0
+        for handle, name in enumerate(self._brick_names):
+            if not name.startswith(colour + "_"):
+                continue
+            pose = self.scene.brick_pose(name)
+            area = self._area_of(float(pose[0]), float(pose[1]))
+            if pose[2] > 0.03 or area is None or area not in names:
+                continue
+            for _ in range(100):
+                xy = field.low + 0.05 + self._rng.random(2) * (field.high - field.low - 0.1)
+                if robots.size == 0 or np.min(np.hypot(*(robots - xy).T)) > 0.3:
+                    break
+            self.set_brick(handle, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
+            moved += 1
+        return moved
+
+    def _area_of(self, x: float, y: float) -> str | None:
+        for area_name in self.layout.area_order:
+            a = self.layout.areas[area_name]
+            lo, hi = a.low - 0.002, a.high + 0.002
+            if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]:
+                return area_name
+        return None
+
+    # ------------------------------------------------------------------- step
+
+    def step(self) -> None:
+        """Apply every robot's commands, step the physics one control period, broadcast."""
+        step_robots(self.scene, list(self.robots.values()), self.dt)
+        self.tick += 1
+        self._broadcast()
+        for name, skills in self.skills.items():
+            log = skills.log
+            for _t, event, detail in log[self._logged[name] :]:
+                if event in ("placed", "put_down"):
+                    area = detail.split("[", 1)[0] if event == "placed" else "field"
+                    colour = self._last_colour.get(name, "?")
+                    self.deliveries.append(Delivery(self.tick, name, colour, area))
+                if event == "picked":
+                    self._last_colour[name] = detail.split(" ", 1)[0]
+            self._logged[name] = len(log)
+
+    def _broadcast(self) -> None:
+        now = self.scene.time
+        est = {n: s.pose() for n, s in self.skills.items()}
+        r2 = self.radio_range**2
+        for n, table in self._tables.items():
+            x, y, _ = est[n]
+            for m, (mx, my, _) in est.items():
+                if m != n and (mx - x) ** 2 + (my - y) ** 2 <= r2:
+                    table.update(m, mx, my, now)
+
+    def robot_contacts(self) -> list[tuple[str, str]]:
+        """Pairs of robots whose geoms touch now (ground truth, for tests and statistics)."""
+        model, data = self.scene.model, self.scene.data
+        owner = {}
+        for name, index in self.scene.robots.items():
+            owner[index.body] = name
+        root = model.body_rootid
+        pairs = set()
+        for k in range(data.ncon):
+            c = data.contact[k]
+            a = owner.get(int(root[model.geom_bodyid[c.geom1]]))
+            b = owner.get(int(root[model.geom_bodyid[c.geom2]]))
+            if a is not None and b is not None and a != b:
+                pairs.add((min(a, b), max(a, b)))
+        return sorted(pairs)

@@ -1,0 +1,689 @@
+"""RobotSkills: the behaviours' :class:`~pgswarm.behaviors.skills.Skills` for ONE robot.
+
+Built over the one robot interface (:class:`pgswarm.robot.Robot`), a pose source, a brick source
+and the arm skills of :mod:`pgswarm.grasp`, so the same collect() that runs in the flat world
+runs on the twin (and, later, on hardware). Nothing here asks which backend it talks to: the
+sources are handed in, and their ``perception`` name (``oracle`` or ``camera``) is recorded in
+:attr:`RobotSkills.perception`.
+
+Skills, one control period per call:
+
+- :meth:`drive_to`, :meth:`wander`: :class:`~pgswarm.skills.base.LocalPlanner` over the pose
+  estimate, the :class:`~pgswarm.skills.neighbours.NeighbourTable` (neighbours' broadcast
+  estimates), the arena walls and the target rows this robot has seen bricks in (forbidden).
+- :meth:`visible_bricks`: the brick source's observations within ``sense_range`` and the
+  camera's horizontal field of view, not held (centre below ``floor_z_max``).
+- :meth:`pick`: halt, then :class:`~pgswarm.grasp.Pick` with :class:`SideApproach` (the base
+  squares up so the fingers close across the brick's short side, the stable grasp; other seen
+  bricks are obstacles). Physics grasp: the brick is held by friction only. While a brick is
+  held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
+- :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
+  descent but a new brick is now seen in the row, the brick was delivered into the area (off
+  its slot) and the place succeeds.
+
+Deviation (documented in :class:`SkillsConfig`): with the short-side grasp a placed brick lies
+*across* its row (long axis toward the wall), its centre on the slot, moved toward the field by
+up to 12 mm so as to clear the wall behind area1; the long-side grasp that would lay it along
+the row skews in the fingers in physics (measured 68 mm gap for the 63.6 mm side).
+- :meth:`place`: dock (go-to-pose: facing the area's wall side, the slot dead ahead of the waist
+  at ``place_reach``), :class:`~pgswarm.grasp.Place`, :class:`~pgswarm.grasp.Retreat`, back off.
+- :meth:`put_down`: place in front of the robot on the floor, retreat, back off.
+- :meth:`holding`: the colour picked while the finger gap says a brick is between the fingers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Generator, Sequence
+from dataclasses import dataclass
+from typing import Any, NamedTuple, Protocol
+
+import numpy as np
+
+from pgswarm.behaviors.base import Status
+from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.errors import ConfigError, choices
+from pgswarm.grasp import (
+    ARM_BASE,
+    BRICK_SIZE,
+    Approach,
+    ArmKinematics,
+    ArmSkill,
+    BrickEstimate,
+    GraspConfig,
+    Pick,
+    Place,
+    Retreat,
+    grasp_skew,
+    grasp_width,
+)
+from pgswarm.robot import Robot
+from pgswarm.scenario import Area, Layout, Region
+from pgswarm.skills.base import Box, DriveConfig, LocalPlanner, Wanderer, go_to_pose
+from pgswarm.skills.neighbours import NeighbourTable
+
+__all__ = [
+    "PERCEPTION_LEVELS",
+    "BrickObservation",
+    "BrickSource",
+    "PoseSource",
+    "RobotSkills",
+    "SideApproach",
+    "SkillsConfig",
+]
+
+PERCEPTION_LEVELS: tuple[str, ...] = ("oracle", "camera")
+"""Named perception options: ground truth through the twin's oracle accessors, or the camera."""
+
+
+class BrickObservation(NamedTuple):
+    """One brick as a brick source reports it.
+
+    handle: stable id; colour: one of BRICK_COLORS; x, y, z: centre in the world [m];
+    local: pose in the robot frame (for the arm skills).
+    """
+
+    handle: int
+    colour: str
+    x: float
+    y: float
+    z: float
+    local: BrickEstimate
+
+
+class PoseSource(Protocol):
+    """Where the robot believes it is."""
+
+    perception: str
+
+    def pose(self) -> tuple[float, float, float]:
+        """Pose estimate (x [m], y [m], heading [rad]) in the arena frame."""
+        ...
+
+
+class BrickSource(Protocol):
+    """What the robot's brick perception reports."""
+
+    perception: str
+
+    def observe(self) -> list[BrickObservation]:
+        """Bricks the perception reports now (RobotSkills applies range and field of view)."""
+        ...
+
+    def estimate(self, handle: int) -> BrickEstimate | None:
+        """Fresh robot-frame pose of brick ``handle``, or None when it is not seen."""
+        ...
+
+
+@dataclass(frozen=True)
+class SkillsConfig:
+    """Numbers of RobotSkills.
+
+    reach: distance from the robot's centre within which pick and place targets count as in
+    reach [m] (the Approach / docking then square up); sense_range: camera range [m]; fov:
+    horizontal field of view used for brick sightings [rad]; floor_z_max: a brick whose centre
+    is higher is held, not on the floor [m]; slot_tolerance: a brick centre within this of a slot
+    centre occupies it [m]; place_reach: slot distance from the waist axis when docked [m];
+    dock_timeout, settle_time: [s]; backoff: distance reversed after a place [m]; row_margin:
+    a filled row's forbidden box is the area grown by this [m]; carry_angular: yaw rate limit
+    while holding a brick [rad/s]; carry_accel: (linear [m/s^2], angular [rad/s^2]) ramp
+    limits while holding one; long_side_grasp: grasp across the long side
+    (:class:`SideApproach`, with ``max_skew`` [rad]) so placed bricks lie along a row;
+    off by default: in physics the fingers skew a long-side grasp (measured: 68 mm gap for
+    the 63.6 mm side) and the brick swings round when the base turns. With the default
+    short-side grasp a placed brick lies across its row, its centre on the slot, moved toward
+    the field where needed to keep ``wall_clearance`` [m] from the wall behind.
+    """
+
+    reach: float = 0.35
+    sense_range: float = 1.5
+    fov: float = math.radians(90.0)
+    floor_z_max: float = 0.03
+    slot_tolerance: float = 0.03
+    place_reach: float = 0.15
+    dock_timeout: float = 25.0
+    settle_time: float = 0.4
+    backoff: float = 0.15
+    row_margin: float = 0.03
+    long_side_grasp: bool = False
+    max_skew: float = math.radians(8.0)
+    wall_clearance: float = 0.01
+    carry_angular: float = 0.7
+    carry_accel: tuple[float, float] = (0.4, 1.5)
+
+
+class SideApproach(Approach):
+    """An :class:`~pgswarm.grasp.Approach` that grasps the brick across a chosen side.
+
+    The 4-DOF arm cannot turn a held brick, so the grasp decides how the brick lies when placed.
+    ``side='short'`` (the default of RobotSkills): fingers across the 31.8 mm side, the stable
+    grasp; the brick is held and placed with its long axis along the arm. ``side='long'``: across
+    the 63.6 mm side, long axis across the arm, i.e. along a target row when the robot docks
+    facing the wall. Of the four square headings only the two giving that side are tried; if
+    neither is clear (the brick is too near to drive round), it drives first to a waypoint 25 cm
+    farther out on one of those headings' lines (the next round drives straight in), or, when
+    even that path is blocked and the brick is within 35 cm, backs off 15 cm straight (if no
+    brick lies behind) so that the next round can; failing that, the parent's choice stands.
+
+    Args:
+        side: 'short' or 'long'; others: as :class:`~pgswarm.grasp.Approach`.
+    """
+
+    def __init__(self, *args: Any, side: str = "short", **kwargs: Any):
+        super().__init__(*args, **kwargs)
+        if side not in ("short", "long"):
+            raise ConfigError(f"grasp side '{side}'; sides: short, long", key="side")
+        self.side = side
+
+    def goal(
+        self, est: BrickEstimate, obstacles: Sequence[tuple[float, float]] = ()
+    ) -> tuple[float, float, float] | None:
+        """Base goal (x, y [m], heading [rad]) in the robot frame, or None when the brick is
+        already square, across the chosen side and in reach."""
+        r = math.hypot(est.x - ARM_BASE[0], est.y - ARM_BASE[1])
+        bearing = math.atan2(est.y - ARM_BASE[1], est.x - ARM_BASE[0])
+        in_reach = self.reach_range[0] <= r <= self.reach_range[1]
+        in_reach &= abs(bearing) <= math.radians(60)
+        long_side = self.side == "long"
+        right_side = grasp_width(est) == BRICK_SIZE[1 if long_side else 0]
+        if grasp_skew(est) <= self.max_skew and in_reach and right_side:
+            return None
+        best: tuple[float, tuple[float, float, float]] | None = None
+        offset = math.pi / 2 if long_side else 0.0
+        for heading in (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi)):
+            for reach in (self.reach, self.reach - 0.02, self.reach + 0.02):
+                back = reach + ARM_BASE[0]
+                gx, gy = est.x - back * math.cos(heading), est.y - back * math.sin(heading)
+                path = ((0.0, 0.0), (gx, gy))
+                if _segment_distance((est.x, est.y), *path) < self.footprint:
+                    continue
+                if any(
+                    _segment_distance(p, *path) - self.footprint
+                    < min(self.clearance, math.hypot(*p) - self.footprint - 0.002)
+                    for p in obstacles
+                ):
+                    continue
+                cost = abs(_wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy)
+                if best is None or cost < best[0]:
+                    best = (cost, (gx, gy, heading))
+        if best is not None:
+            return best[1]
+        # Too near to drive straight round the brick: a waypoint farther out on the wanted
+        # heading's line first (the next round then drives straight in).
+        for heading in (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi)):
+            back = self.reach + ARM_BASE[0] + 0.25
+            wx, wy = est.x - back * math.cos(heading), est.y - back * math.sin(heading)
+            path = ((0.0, 0.0), (wx, wy))
+            if _segment_distance((est.x, est.y), *path) < self.footprint + 0.02:
+                continue
+            if any(_segment_distance(p, *path) < self.footprint for p in obstacles):
+                continue
+            cost = math.hypot(wx, wy)
+            if best is None or cost < best[0]:
+                best = (cost, (wx, wy, heading))
+        if best is not None:
+            return best[1]
+        near = math.hypot(est.x, est.y) < 0.35
+        if near and not any(p[0] < 0 and math.hypot(*p) < 0.4 for p in obstacles):
+            return (-0.15, 0.0, 0.0)  # back off straight; the next round has room to go round
+        return super().goal(est, obstacles)
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def _segment_distance(
+    p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
+) -> float:
+    """Distance of point p from the segment a-b [m]."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0
+    if length2 > 0:
+        t = max(0.0, min(1.0, ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2))
+    return math.hypot(p[0] - a[0] - t * dx, p[1] - a[1] - t * dy)
+
+
+class _Action:
+    """A multi-tick skill in progress: a key (what was asked) and a generator of statuses."""
+
+    def __init__(self, key: tuple[object, ...], program: Callable[[], Generator[None, None, bool]]):
+        self.key = key
+        self.program = program()  # yields None while running, returns success
+
+
+class RobotSkills:
+    """:class:`pgswarm.behaviors.skills.Skills` for one robot.
+
+    Args:
+        robot: the robot (any backend).
+        layout: the map (arena, field, areas).
+        pose_source, brick_source: perception; their ``perception`` names must agree.
+        neighbours: this robot's neighbour table (fed by the radio).
+        rng: this robot's Generator (wander waypoints, back-off times).
+        dt: control period [s] (the time between calls).
+        drive, config, grasp: the numbers of the base, these and the arm skills.
+        kinematics: the arm's IK (shareable between robots of one thread).
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        layout: Layout,
+        pose_source: PoseSource,
+        brick_source: BrickSource,
+        neighbours: NeighbourTable,
+        rng: np.random.Generator,
+        dt: float = 0.05,
+        drive: DriveConfig | None = None,
+        config: SkillsConfig | None = None,
+        grasp: GraspConfig | None = None,
+        kinematics: ArmKinematics | None = None,
+    ):
+        if pose_source.perception != brick_source.perception:
+            raise ConfigError(
+                f"pose source '{pose_source.perception}' and brick source "
+                f"'{brick_source.perception}' use different perception levels",
+                key="perception",
+            )
+        if pose_source.perception not in PERCEPTION_LEVELS:
+            raise ConfigError(
+                f"unknown perception '{pose_source.perception}'; levels: "
+                f"{choices(PERCEPTION_LEVELS)}",
+                key="perception",
+            )
+        self.robot = robot
+        self.layout = layout
+        self.poses = pose_source
+        self.bricks = brick_source
+        self.perception = pose_source.perception
+        self.neighbours = neighbours
+        self.rng = rng
+        self.dt = dt
+        self.drive = drive or DriveConfig()
+        self.config = config or SkillsConfig()
+        self.grasp = grasp or GraspConfig()
+        self.kin = kinematics or ArmKinematics()
+        self.planner = LocalPlanner(layout.arena, rng, self.drive)
+        self.wanderer = Wanderer(layout.arena, self.drive.radius, rng)
+        self._regions: dict[str, Region] = {FIELD: layout.field, **layout.areas}
+        self._slots = {name: layout.areas[name].slots() for name in layout.area_order}
+        self._filled: dict[str, None] = {}  # areas seen holding a brick (forbidden to drive on)
+        self._action: _Action | None = None
+        self._pick: Pick | None = None
+        self._held: str | None = None
+        self._last_twist = (0.0, 0.0)
+        self.log: list[tuple[float, str, str]] = []  # (time [s], event, detail)
+
+    # --------------------------------------------------------------- protocol
+
+    @property
+    def reach(self) -> float:
+        """Pick/place distance from the robot's centre [m]."""
+        return self.config.reach
+
+    def pose(self) -> tuple[float, float, float]:
+        """The pose estimate (x [m], y [m], heading [rad])."""
+        return self.poses.pose()
+
+    def drive_to(self, x: float, y: float, tolerance: float) -> Status:
+        """One tick toward (x, y) [m] with local avoidance; SUCCESS (halted) within tolerance."""
+        self._cancel()
+        pose = self.pose()
+        if math.hypot(x - pose[0], y - pose[1]) <= tolerance:
+            self._twist(0.0, 0.0)
+            return Status.SUCCESS
+        self._steer(pose, (x, y))
+        return Status.RUNNING
+
+    def wander(self, region: str) -> None:
+        """One tick of wandering in the region (areas grown by the reach)."""
+        self._cancel()
+        reg = self.region(region)
+        grow = 0.0 if region == FIELD else self.config.reach
+        pose = self.pose()
+        box = self.wanderer.bounds(reg, grow)
+        wp = self.wanderer.waypoint_for(pose, box, self._boxes(), self.dt)
+        self._steer(pose, wp)
+
+    def halt(self) -> None:
+        """Zero twist this tick (a multi-tick arm skill in progress is abandoned)."""
+        self._cancel()
+        self._twist(0.0, 0.0)
+
+    def visible_bricks(self, colour: str | None = None) -> list[Sighting]:
+        """Bricks seen now, nearest first (range, field of view, not held)."""
+        x, y, h = self.pose()
+        cfg = self.config
+        cos_half = math.cos(cfg.fov / 2)
+        out = []
+        for ob in self.bricks.observe():
+            if ob.z > cfg.floor_z_max or (colour is not None and ob.colour != colour):
+                continue
+            dx, dy = ob.x - x, ob.y - y
+            dist = math.hypot(dx, dy)
+            if dist > cfg.sense_range or dx * math.cos(h) + dy * math.sin(h) < cos_half * dist:
+                continue
+            area = self._area_of(ob.x, ob.y)
+            if area is not None:
+                self._filled[area] = None
+            out.append(Sighting(ob.handle, ob.colour, ob.x, ob.y, dist, area))
+        out.sort(key=lambda s: (s.distance, s.handle))
+        return out
+
+    def pick(self, handle: int) -> Status:
+        """Grasp brick ``handle`` (multi-tick; physics grasp by friction)."""
+        key = ("pick", handle)
+        if self._action is None or self._action.key != key:
+            self._cancel()
+            est = self.bricks.estimate(handle)
+            if self.holding() is not None or est is None:
+                return Status.FAILURE
+            if math.hypot(est.x, est.y) > self.config.reach + 0.05 or est.z > 0.03:
+                return Status.FAILURE
+            self._action = _Action(key, lambda: self._pick_program(handle))
+        return self._advance()
+
+    def holding(self) -> str | None:
+        """Colour of the brick in the gripper (the finger gap still says it is there), or None."""
+        if self._held is not None and self._pick is not None and not self._pick.holding():
+            self._note("dropped", self._held)
+            self._held = None
+            self._pick = None
+        return self._held
+
+    def place(self, area: str, slot: int) -> Status:
+        """Place the held brick into slot ``slot`` of ``area`` (dock, place, retreat, back off)."""
+        key = ("place", area, slot)
+        if self._action is None or self._action.key != key:
+            self._cancel()
+            slots = self.slots(area)
+            if self.holding() is None or not 0 <= slot < len(slots):
+                return Status.FAILURE
+            x, y, _ = self.pose()
+            sx, sy = slots[slot]
+            if math.hypot(sx - x, sy - y) > self.config.reach + 0.1:
+                return Status.FAILURE
+            if self.slot_states(area)[slot] == SLOT_OCCUPIED:
+                return Status.FAILURE
+            self._action = _Action(key, lambda: self._place_program(area, slot))
+        return self._advance()
+
+    def put_down(self) -> Status:
+        """Put the held brick on the floor in front of the robot, retreat and back off."""
+        key = ("put_down",)
+        if self._action is None or self._action.key != key:
+            self._cancel()
+            if self.holding() is None:
+                return Status.FAILURE
+            self._action = _Action(key, self._put_down_program)
+        return self._advance()
+
+    def region(self, name: str) -> Region:
+        """A region of the map ('field' or an area)."""
+        if name not in self._regions:
+            raise ConfigError(
+                f"unknown region '{name}'; regions: {choices(list(self._regions))}", key="region"
+            )
+        return self._regions[name]
+
+    def slots(self, area: str) -> np.ndarray:
+        """(capacity, 2) slot centres of an area [m]."""
+        if area not in self._slots:
+            raise ConfigError(
+                f"unknown area '{area}'; areas: {choices(self.layout.area_order)}", key="area"
+            )
+        return self._slots[area]
+
+    def slot_states(self, area: str) -> np.ndarray:
+        """(capacity,) int8: slots within sense range seen free or occupied, others unseen."""
+        slots = self.slots(area)
+        x, y, _ = self.pose()
+        cfg = self.config
+        seen = np.hypot(slots[:, 0] - x, slots[:, 1] - y) <= cfg.sense_range
+        occupied = np.zeros(len(slots), bool)
+        for ob in self.bricks.observe():
+            if ob.z > cfg.floor_z_max:
+                continue
+            d = np.hypot(slots[:, 0] - ob.x, slots[:, 1] - ob.y)
+            occupied |= d <= cfg.slot_tolerance
+        out = np.full(len(slots), SLOT_UNSEEN, np.int8)
+        out[seen & occupied] = SLOT_OCCUPIED
+        out[seen & ~occupied] = SLOT_FREE
+        if np.any(seen & occupied):
+            self._filled[area] = None
+        return out
+
+    # ---------------------------------------------------------------- helpers
+
+    def _twist(self, v: float, w: float) -> None:
+        """Send a base twist; while holding a brick, ramp it within the gentler carry limits
+        (a fast turn swings the brick round in the fingers)."""
+        cfg = self.config
+        if self._held is not None:
+            pv, pw = self._last_twist
+            dv, dw = cfg.carry_accel[0] * self.dt, cfg.carry_accel[1] * self.dt
+            w = max(-cfg.carry_angular, min(cfg.carry_angular, w))
+            v = pv + max(-dv, min(dv, v - pv))
+            w = pw + max(-dw, min(dw, w - pw))
+        self._last_twist = (v, w)
+        self.robot.set_base_twist(v, w)
+
+    def _note(self, event: str, detail: str) -> None:
+        self.log.append((round(self.robot.time(), 3), event, detail))
+
+    def _boxes(self) -> list[Box]:
+        m = self.config.row_margin
+        out = []
+        for name in self.layout.area_order:
+            if name in self._filled:
+                a = self.layout.areas[name]
+                lo, hi = a.low - m, a.high + m
+                out.append((float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
+        return out
+
+    def _steer(self, pose: tuple[float, float, float], goal: tuple[float, float]) -> None:
+        v, w = self.planner.command(
+            pose, goal, self.neighbours.positions(self.robot.time()), self._boxes(), self.dt
+        )
+        self._twist(v, w)
+
+    def _area_of(self, x: float, y: float) -> str | None:
+        for name in self.layout.area_order:
+            a = self.layout.areas[name]
+            if a.low[0] - 0.002 <= x <= a.high[0] + 0.002 and a.low[1] - 0.002 <= y <= (
+                a.high[1] + 0.002
+            ):
+                return name
+        return None
+
+    def _cancel(self) -> None:
+        if self._action is not None:
+            self._action = None
+            self.planner.reset()
+
+    def _advance(self) -> Status:
+        assert self._action is not None
+        try:
+            next(self._action.program)
+        except StopIteration as done:
+            self._action = None
+            self.planner.reset()
+            return Status.SUCCESS if done.value else Status.FAILURE
+        return Status.RUNNING
+
+    def _run_skill(self, skill: ArmSkill) -> Generator[None, None, bool]:
+        while skill.tick() is Status.RUNNING:
+            yield
+        return skill.status is Status.SUCCESS
+
+    def _settle(self) -> Generator[None, None, None]:
+        for _ in range(max(1, round(self.config.settle_time / self.dt))):
+            self._twist(0.0, 0.0)
+            yield
+
+    def _pick_program(self, handle: int) -> Generator[None, None, bool]:
+        yield from self._settle()
+
+        def estimate() -> BrickEstimate | None:
+            return self.bricks.estimate(handle)
+
+        def obstacles() -> list[tuple[float, float]]:
+            out = []
+            for ob in self.bricks.observe():
+                near = math.hypot(ob.local.x, ob.local.y) < 0.6
+                if ob.handle != handle and ob.z <= self.config.floor_z_max and near:
+                    out.append((ob.local.x, ob.local.y))
+            return out
+
+        approach = SideApproach(
+            self.robot,
+            self.kin,
+            estimate,
+            self.grasp,
+            self.dt,
+            obstacles=obstacles,
+            max_skew=self.config.max_skew,
+            side="long" if self.config.long_side_grasp else "short",
+            rounds=4,
+        )
+        pick = Pick(self.robot, self.kin, estimate, self.grasp, self.dt, approach=approach)
+        ok = yield from self._run_skill(pick)
+        colour = next((o.colour for o in self.bricks.observe() if o.handle == handle), "?")
+        if ok:
+            self._pick = pick
+            self._held = colour
+            self._note(
+                "picked",
+                f"{colour} #{handle} in {pick.attempts_used} attempt(s), width "
+                f"{(pick.width or 0) * 1e3:.1f} mm, approached {approach.moved}",
+            )
+        else:
+            self._note("pick_failed", f"{colour} #{handle}: {pick.failure}: {pick.detail}")
+            yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
+        return ok
+
+    def _dock_pose(self, area: Area, slot_xy: np.ndarray) -> tuple[float, float, float]:
+        """Base pose that puts ``slot_xy`` dead ahead of the waist at ``place_reach``, facing
+        away from the field across the area's long side."""
+        field = np.asarray(self.layout.field.center)
+        centre = np.asarray(area.center)
+        if area.size[0] >= area.size[1]:
+            normal = np.array([0.0, 1.0 if centre[1] >= field[1] else -1.0])
+        else:
+            normal = np.array([1.0 if centre[0] >= field[0] else -1.0, 0.0])
+        back = self.config.place_reach + ARM_BASE[0]
+        x, y = slot_xy - back * normal
+        return (float(x), float(y), math.atan2(normal[1], normal[0]))
+
+    def _bricks_in(self, area: str) -> set[int]:
+        """Handles of the bricks seen on the floor inside ``area`` now."""
+        return {
+            ob.handle
+            for ob in self.bricks.observe()
+            if ob.z <= self.config.floor_z_max and self._area_of(ob.x, ob.y) == area
+        }
+
+    def _clear_of_wall(self, slot_xy: np.ndarray, heading: float) -> np.ndarray:
+        """Place point for a slot: moved back along the docking heading [rad] so that a
+        brick held along the arm (long axis radial) keeps ``wall_clearance`` from the wall."""
+        if self.config.long_side_grasp:
+            return np.asarray(slot_xy, float)
+        n = np.array([math.cos(heading), math.sin(heading)])
+        half = np.asarray(self.layout.arena, float) / 2
+        reach_out = BRICK_SIZE[1] / 2 + self.config.wall_clearance
+        limit = float(np.abs(n) @ half) - reach_out  # wall position along n, minus the brick
+        along = float(np.asarray(slot_xy) @ n)
+        shift = max(0.0, along - limit)
+        return np.asarray(slot_xy, float) - shift * n
+
+    def _dock(self, goal: tuple[float, float, float]) -> Generator[None, None, bool]:
+        """Go-to-pose without avoidance, waiting while a neighbour is too close ahead."""
+        t = 0.0
+        while True:
+            pose = self.pose()
+            v, w, arrived = go_to_pose(pose, goal, 0.008, math.radians(1.5))
+            if arrived:
+                self._twist(0.0, 0.0)
+                return True
+            if v > 0 and self._blocked(pose):
+                v = 0.0
+            self._twist(v, w)
+            yield
+            t += self.dt
+            if t > self.config.dock_timeout:
+                self._twist(0.0, 0.0)
+                return False
+
+    def _blocked(self, pose: tuple[float, float, float]) -> bool:
+        x, y, h = pose
+        for nx, ny in self.neighbours.positions(self.robot.time()):
+            dx, dy = nx - x, ny - y
+            d = math.hypot(dx, dy)
+            if d - 2 * self.drive.radius < self.drive.safety and (
+                dx * math.cos(h) + dy * math.sin(h) > 0
+            ):
+                return True
+        return False
+
+    def _back_off(self) -> Generator[None, None, None]:
+        x, y, h = self.pose()
+        d = self.config.backoff
+        goal = (x - d * math.cos(h), y - d * math.sin(h), h)
+        t = 0.0
+        while t < 6.0:
+            v, w, arrived = go_to_pose(self.pose(), goal, 0.02, math.radians(10))
+            if arrived:
+                break
+            self._twist(v, w)
+            yield
+            t += self.dt
+        self._twist(0.0, 0.0)
+
+    def _place_program(self, area: str, slot: int) -> Generator[None, None, bool]:
+        slot_xy = self.slots(area)[slot]
+        goal = self._dock_pose(self.layout.areas[area], slot_xy)
+        if not (yield from self._dock(goal)):
+            self._note("place_failed", f"{area}[{slot}]: could not dock")
+            return False
+        yield from self._settle()
+        if self.slot_states(area)[slot] == SLOT_OCCUPIED:
+            self._note("place_failed", f"{area}[{slot}]: occupied")
+            return False
+        x, y, h = self.pose()
+        target = self._clear_of_wall(slot_xy, goal[2])
+        dx, dy = float(target[0]) - x, float(target[1]) - y
+        local = (math.cos(h) * dx + math.sin(h) * dy, -math.sin(h) * dx + math.cos(h) * dy)
+        before = self._bricks_in(area)
+        ok = yield from self._release(local)
+        landed = bool(self._bricks_in(area) - before)
+        if not ok and self._held is None and landed:
+            # The fingers lost the brick late in the descent, but the camera now sees a brick
+            # in the row that was not there before: delivered into the area, off its slot.
+            ok = True
+            self._note("slipped_into_row", f"{area}: the brick landed off slot {slot}")
+        elif ok and not landed:
+            ok = False  # released, but no new brick is seen in the row (bounced or knocked out)
+            self._note("missed_row", f"{area}[{slot}]: no new brick seen in the row")
+        self._note("placed" if ok else "place_failed", f"{area}[{slot}]")
+        return ok
+
+    def _put_down_program(self) -> Generator[None, None, bool]:
+        yield from self._settle()
+        ok = yield from self._release((ARM_BASE[0] + self.config.place_reach, 0.0))
+        self._note("put_down" if ok else "put_down_failed", "")
+        return ok
+
+    def _release(self, local: tuple[float, float]) -> Generator[None, None, bool]:
+        place = Place(self.robot, self.kin, local, self._pick, self.grasp, self.dt)
+        ok = yield from self._run_skill(place)
+        if not ok:
+            self._note("release_failed", f"{place.failure}: {place.detail}")
+        if not ok and self._pick is not None and self._pick.holding():
+            return False  # still holding (IK failed or timeout): keep the brick
+        self._held = None
+        self._pick = None
+        yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
+        yield from self._back_off()
+        return ok

@@ -1,0 +1,219 @@
+"""TwinWorld: robots with RobotSkills in MuJoCo physics, collect() on the twin, avoidance."""
+
+from __future__ import annotations
+
+import math
+import runpy
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pgswarm.behaviors.base import Status
+from pgswarm.behaviors.collect import Collect
+from pgswarm.behaviors.skills import SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN
+from pgswarm.errors import ConfigError
+from pgswarm.scenario import load_scenario
+from pgswarm.sim.twin_world import TwinWorld, TwinWorldError
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "collect_one_robot.py"
+
+
+@pytest.fixture(scope="module")
+def layout():
+    return load_scenario("brick_layering").layout("physical")
+
+
+def test_perception_levels_are_named_and_checked(layout) -> None:
+    with pytest.raises(ConfigError, match="oracle"):
+        TwinWorld(layout, robots=1, bricks={}, perception="lidar")
+    with pytest.raises(ConfigError, match="camera"):
+        TwinWorld(layout, robots=1, bricks={}, perception="camera")
+    world = TwinWorld(layout, robots=2, bricks={"red": 1}, seed=0)
+    assert world.perception == "oracle"
+    assert all(s.perception == "oracle" for s in world.skills.values())
+    assert world.agent_ids == ["r0", "r1"]
+    with pytest.raises(TwinWorldError, match=r"r0.*r1"):
+        world.robot("r9")
+    with pytest.raises(TwinWorldError):
+        world.remove_agent("r0")
+
+
+def test_neighbour_tables_hold_estimates_of_the_others(layout) -> None:
+    world = TwinWorld(layout, robots=3, bricks={}, seed=1)
+    world.step()
+    table = world.robot("r0").neighbours
+    seen = table.positions(world.time)
+    truth = world.positions()
+    assert len(seen) == 2
+    for got, name in zip(seen, ["r1", "r2"], strict=True):
+        assert math.dist(got, truth[name]) < 1e-9  # oracle estimate == truth
+
+
+def test_area_counts_and_slot_states_follow_brick_poses(layout) -> None:
+    world = TwinWorld(layout, robots=1, bricks={"red": 2, "white": 1}, seed=0)
+    world.set_pose("r0", 0.0, 0.4, math.pi / 2)
+    slots = layout.areas["area1"].slots()
+    world.set_brick(world.brick_handles("red")[0], *slots[2])
+    world.set_brick(world.brick_handles("white")[0], *layout.areas["area4"].slots()[0])
+    world.step()
+    counts = world.area_counts()
+    assert counts[("area1", "red")] == 1
+    assert counts[("area4", "white")] == 1
+    assert sum(counts.values()) == 2
+    states = world.robot("r0").slot_states("area1")
+    assert states.tolist() == [SLOT_FREE, SLOT_FREE, SLOT_OCCUPIED, SLOT_FREE]
+    world.set_pose("r0", -1.0, -0.8, 0.0)  # farther than the sense range from slot 3
+    far = world.robot("r0").slot_states("area1")
+    assert SLOT_UNSEEN in far.tolist()
+
+
+def test_two_robots_swapping_places_in_physics_never_touch(layout) -> None:
+    world = TwinWorld(layout, robots=2, bricks={}, seed=0)
+    world.set_pose("r0", -0.8, -0.3, 0.0)
+    world.set_pose("r1", 0.8, -0.3, math.pi)
+    goals = {"r0": (0.8, -0.3), "r1": (-0.8, -0.3)}
+    done: set[str] = set()
+    touched = 0
+    while world.time < 40.0 and len(done) < 2:
+        for name, goal in goals.items():
+            if world.robot(name).drive_to(*goal, 0.05) is Status.SUCCESS:
+                done.add(name)
+        world.step()
+        touched += bool(world.robot_contacts())
+    assert done == {"r0", "r1"}
+    assert touched == 0
+    assert not world.scene.warnings()
+
+
+def test_four_robots_converging_on_one_slot_do_not_deadlock(layout) -> None:
+    """All four want one point in front of the rows; whoever arrives leaves for its parking
+    spot. Every robot must get there within 120 s simulated."""
+    world = TwinWorld(layout, robots=4, bricks={}, seed=1)
+    starts = [(-0.8, -0.5, 0.5), (0.8, -0.5, 2.6), (-0.3, -0.7, 1.5), (0.3, -0.7, 1.6)]
+    for i, s in enumerate(starts):
+        world.set_pose(f"r{i}", *s)
+    parks = [(-0.9, 0.6), (0.9, 0.6), (-0.9, -0.1), (0.9, -0.1)]
+    slot = (0.0, 0.55)
+    reached = [False] * 4
+    touched = 0
+    while world.time < 120.0 and not all(reached):
+        for i in range(4):
+            skills = world.robot(f"r{i}")
+            if reached[i]:
+                skills.drive_to(*parks[i], 0.05)
+            elif skills.drive_to(*slot, 0.08) is Status.SUCCESS:
+                reached[i] = True
+        world.step()
+        touched += bool(world.robot_contacts())
+    assert all(reached), f"reached {reached} at {world.time:.0f} s"
+    assert touched == 0
+
+
+def test_go_to_pose_docking_accuracy_in_physics(layout) -> None:
+    """The place skill's docking (go-to-pose on the pose estimate) ends within 1.5 cm / 3 deg."""
+    from pgswarm.skills.base import go_to_pose
+
+    world = TwinWorld(layout, robots=1, bricks={}, seed=0)
+    world.set_pose("r0", -0.3, -0.2, 0.3)
+    goal = (0.25, 0.35, math.pi / 2)
+    robot = world.robots["r0"]
+    arrived = False
+    while world.time < 30.0 and not arrived:
+        v, w, arrived = go_to_pose(world.robot("r0").pose(), goal, 0.008, math.radians(1.5))
+        robot.set_base_twist(v, w)
+        world.step()
+    for _ in range(10):
+        robot.set_base_twist(0.0, 0.0)
+        world.step()
+    x, y, h = world.pose_of("r0")
+    assert arrived
+    assert math.hypot(x - goal[0], y - goal[1]) < 0.015
+    assert abs((h - goal[2] + math.pi) % (2 * math.pi) - math.pi) < math.radians(3)
+
+
+def _collect_one(layout, seed: int) -> tuple[TwinWorld, int, list]:
+    world = TwinWorld(layout, robots=1, bricks={"red": 1, "yellow": 1}, seed=seed)
+    skills = world.robot("r0")
+    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(seed))
+    delivered = 0
+    while world.time < 90.0 and delivered < 1:
+        if collect.tick() is Status.SUCCESS:
+            delivered += 1
+        world.step()
+    return world, delivered, list(skills.log)
+
+
+def test_one_brick_from_field_to_area1_in_physics_and_deterministic(layout) -> None:
+    world, delivered, log = _collect_one(layout, seed=0)
+    assert delivered == 1
+    assert world.area_counts()[("area1", "red")] == 1  # the sensor sees it in the row
+    assert [e for _, e, _ in log] == ["picked", "placed"]
+    assert world.robot("r0").holding() is None
+    assert len(world.deliveries) == 1 and world.deliveries[0].area == "area1"
+    assert not world.scene.warnings()
+    again, delivered2, log2 = _collect_one(layout, seed=0)
+    assert delivered2 == 1 and log2 == log
+    assert np.array_equal(world.scene.state(), again.scene.state())
+
+
+def test_example_runs_with_a_small_budget(capsys) -> None:
+    argv = sys.argv
+    sys.argv = [str(EXAMPLE), "--bricks", "1", "--time", "60", "--red", "1"]
+    try:
+        with pytest.raises(SystemExit) as done:
+            runpy.run_path(str(EXAMPLE), run_name="__main__")
+    finally:
+        sys.argv = argv
+    out = capsys.readouterr().out
+    assert done.value.code == 0, out
+    assert "placed" in out and "delivered 1/1" in out
+
+
+def test_one_robot_collects_four_red_bricks_into_area1(layout) -> None:
+    """The headline: collect(red, field, area1) for the 4-slot area, physics grasping."""
+    world = TwinWorld(layout, robots=1, seed=2)
+    skills = world.robot("r0")
+    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(2))
+    delivered = 0
+    while world.time < 300.0 and delivered < 4:
+        if collect.tick() is Status.SUCCESS:
+            delivered += 1
+        world.step()
+    assert delivered == 4, skills.log
+    assert world.area_counts()[("area1", "red")] == 4
+
+
+@pytest.mark.slow
+def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
+    layout = load_scenario("brick_layering").layout("large")
+    world = TwinWorld(layout, robots=16, bricks={}, seed=3)
+    start = world.positions()
+    travelled = dict.fromkeys(start, 0.0)
+    last = dict(start)
+    while world.time < 30.0:
+        for name in world.agent_ids:
+            world.robot(name).wander("field")
+        world.step()
+        now = world.positions()
+        for name in now:
+            travelled[name] += math.dist(now[name], last[name])
+        last = now
+    assert min(travelled.values()) > 2.0, travelled
+
+
+def test_remove_from_areas_scatters_the_colour_into_the_field(layout) -> None:
+    world = TwinWorld(layout, robots=1, bricks={"red": 2, "yellow": 1}, seed=4)
+    for handle, slot in zip(world.brick_handles("red"), [0, 3], strict=True):
+        world.set_brick(handle, *layout.areas["area1"].slots()[slot])
+    world.set_brick(world.brick_handles("yellow")[0], *layout.areas["area2"].slots()[1])
+    world.step()
+    assert world.area_counts()[("area1", "red")] == 2
+    assert world.remove_from_areas("red") == 2
+    world.step()
+    counts = world.area_counts()
+    assert counts[("area1", "red")] == 0 and counts[("area2", "yellow")] == 1
+    for handle in world.brick_handles("red"):
+        xy = world.scene.brick_pose(world._brick_names[handle])[:2]
+        assert bool(layout.field.contains(xy))

@@ -1,0 +1,60 @@
+"""RobotSkills pieces that need no physics: the grasp-side choice and the place point."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pgswarm.errors import ConfigError
+from pgswarm.grasp import ARM_BASE, BRICK_SIZE, ArmKinematics, BrickEstimate, grasp_width
+from pgswarm.skills.robot_skills import SideApproach
+
+
+class _NoRobot:
+    """Approach.goal is pure geometry: it never touches the robot."""
+
+
+def _approach(side: str) -> SideApproach:
+    return SideApproach(_NoRobot(), ArmKinematics(), lambda: None, side=side)  # type: ignore[arg-type]
+
+
+def _after(goal: tuple[float, float, float], est: BrickEstimate) -> BrickEstimate:
+    """The brick estimate seen from the goal pose (robot frame at the goal)."""
+    gx, gy, gh = goal
+    dx, dy = est.x - gx, est.y - gy
+    c, s = math.cos(gh), math.sin(gh)
+    return BrickEstimate(c * dx + s * dy, -s * dx + c * dy, est.z, est.yaw - gh)
+
+
+@pytest.mark.parametrize("side,width", [("short", BRICK_SIZE[0]), ("long", BRICK_SIZE[1])])
+def test_side_approach_puts_the_chosen_side_between_the_fingers(side: str, width: float) -> None:
+    far = BrickEstimate(0.9, 0.4, 0.0096, 0.7)  # far enough to drive to any side
+    goal = _approach(side).goal(far)
+    assert goal is not None
+    seen = _after(goal, far)
+    assert grasp_width(seen) == width
+    r = math.hypot(seen.x - ARM_BASE[0], seen.y - ARM_BASE[1])
+    assert 0.12 <= r <= 0.19 and abs(seen.y) < 1e-6  # dead ahead of the waist, in reach
+
+
+def test_side_approach_leaves_a_square_brick_of_the_right_side_alone() -> None:
+    ahead = BrickEstimate(ARM_BASE[0] + 0.15, 0.0, 0.0096, 0.0)  # long axis radial: short grasp
+    assert _approach("short").goal(ahead) is None
+    assert _approach("long").goal(ahead) is not None
+
+
+def test_side_approach_rejects_an_unknown_side() -> None:
+    with pytest.raises(ConfigError, match="short, long"):
+        _approach("diagonal")
+
+
+def test_a_waypoint_first_when_the_brick_is_too_near_to_drive_round() -> None:
+    near = BrickEstimate(0.25, 0.0, 0.0096, math.pi / 2)  # long axis across: wrong for 'short'
+    goal = _approach("short").goal(near)
+    assert goal is not None
+    # The robot does not drive its footprint through the brick on the way.
+    gx, gy, _ = goal
+    t = np.clip((near.x * gx + near.y * gy) / (gx * gx + gy * gy), 0.0, 1.0)
+    assert math.hypot(near.x - t * gx, near.y - t * gy) >= 0.178 + 0.0356
