@@ -27,14 +27,14 @@
     <geom name="field_tape_3" class="marking" material="field_tape" pos="-0.99 -0.35 0.0004"
       size="0.01 0.5 0.0004"/>
 
-    <geom name="area_area1" class="marking" material="area" pos="0 0.97 0.0002"
-      size="0.197 0.017 0.0002"/>
-    <geom name="area_area2" class="marking" material="area" pos="0 0.925 0.0002"
-      size="0.197 0.017 0.0002"/>
-    <geom name="area_area3" class="marking" material="area" pos="0 0.88 0.0002"
-      size="0.197 0.017 0.0002"/>
-    <geom name="area_area4" class="marking" material="area" pos="0 0.835 0.0002"
-      size="0.197 0.017 0.0002"/>
+    <geom name="area_area1" class="marking" material="area" pos="0 0.955 0.0002"
+      size="0.197 0.032 0.0002"/>
+    <geom name="area_area2" class="marking" material="area" pos="0 0.88 0.0002"
+      size="0.197 0.032 0.0002"/>
+    <geom name="area_area3" class="marking" material="area" pos="0 0.805 0.0002"
+      size="0.197 0.032 0.0002"/>
+    <geom name="area_area4" class="marking" material="area" pos="0 0.73 0.0002"
+      size="0.197 0.032 0.0002"/>
 
     <camera name="overview" pos="0 -1.69504 2.93589" xyaxes="1 0 0 0 0.86603 0.5" fovy="45"/>
   </worldbody>

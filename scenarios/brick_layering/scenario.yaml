@@ -109,11 +109,14 @@ layouts:
     arena: {size: [2.4, 2.0]}
     wall_height: 0.30
     field: {center: [0.0, -0.35], size: [2.0, 1.0]}
-    areas:            # listed from the wall outward: area1 is farthest from the field
-      area1: {center: [0.0, 0.970], size: [0.40, 0.04], capacity: 4}
-      area2: {center: [0.0, 0.925], size: [0.40, 0.04], capacity: 4}
-      area3: {center: [0.0, 0.880], size: [0.40, 0.04], capacity: 4}
-      area4: {center: [0.0, 0.835], size: [0.40, 0.04], capacity: 4}
+    # Listed from the wall outward: area1 is farthest from the field. A LoCoBot facing the wall
+    # grasps a brick across its 31.8 mm side, so it lays bricks long axis toward the wall:
+    # rows are 70 mm deep (63.6 mm brick + play) on a 75 mm pitch.
+    areas:
+      area1: {center: [0.0, 0.955], size: [0.40, 0.07], capacity: 4}
+      area2: {center: [0.0, 0.880], size: [0.40, 0.07], capacity: 4}
+      area3: {center: [0.0, 0.805], size: [0.40, 0.07], capacity: 4}
+      area4: {center: [0.0, 0.730], size: [0.40, 0.07], capacity: 4}
     bricks: {red: 4, yellow: 4, green: 4, white: 4}
     robots: 4
     tags:             # tag36h11, one per side as in the paper; position on the inner wall face

@@ -88,10 +88,10 @@ layouts:
     wall_height: 0.30
     field: {center: [0.0, 0.0], size: [2.0, 1.6]}
     areas:
-      north1: {center: [0.0, 1.170], size: [0.40, 0.04], capacity: 4}
-      north2: {center: [0.0, 1.125], size: [0.40, 0.04], capacity: 4}
-      south1: {center: [0.0, -1.170], size: [0.40, 0.04], capacity: 4}
-      south2: {center: [0.0, -1.125], size: [0.40, 0.04], capacity: 4}
+      north1: {center: [0.0, 1.155], size: [0.40, 0.07], capacity: 4}
+      north2: {center: [0.0, 1.080], size: [0.40, 0.07], capacity: 4}
+      south1: {center: [0.0, -1.155], size: [0.40, 0.07], capacity: 4}
+      south2: {center: [0.0, -1.080], size: [0.40, 0.07], capacity: 4}
     bricks: {red: 4, yellow: 4, green: 4, white: 4}
     robots: 4
     tags:
