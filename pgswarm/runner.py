@@ -24,7 +24,8 @@ Events (``--events``; several may be given, comma-separated or repeated):
 ``agents+N@tickT`` / ``agents-N@tickT``
     Add N new agents (late joiners, in the field) or remove N random agents at tick T.
 
-A removed robot's carried brick is put back in the field (as an operator would).
+A removed robot's agent is stopped first (its behaviour halts the robot), and its carried brick
+is put back in the field (as an operator would).
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ NOTIFY_PATIENCE = 200
 """Ticks a due sensor notification waits for an agent in range before the run may end."""
 SENSOR_PERIOD = 5
 """Once switched on, the external sensor reports fresh counts every this many ticks [ticks]."""
-LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable")
+LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe")
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""
 
 
@@ -282,13 +283,16 @@ def prepare_scenario(scenario: Scenario, layout_name: str, bricks_per_area: int 
 class _Counted:
     """Wraps a behaviour to count its successes (the run's deliveries)."""
 
-    __slots__ = ("_inner", "_key", "_sink", "name")
+    __slots__ = ("_inner", "_key", "_sink", "name", "observed")
 
     def __init__(self, inner: Behavior, key: tuple[str, str], sink: list[tuple[str, str]]):
         self._inner = inner
         self._key = key
         self._sink = sink
         self.name = inner.name
+        observed = getattr(inner, "observed", None)
+        if observed is not None:
+            self.observed = observed  # the executive reads the behaviour's observations
 
     def tick(self) -> Status:
         status = self._inner.tick()
@@ -376,6 +380,7 @@ class _Swarm:
 
     def remove(self, agent_id: str) -> None:
         agent = self.agents.pop(agent_id)
+        agent.stop()  # its behaviour leaves the robot safe (halted) before it leaves the world
         self.retired_replans += agent.replans
         self.radio.remove(agent_id)
         self.world.remove_agent(agent_id)

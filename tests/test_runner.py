@@ -7,6 +7,7 @@ import json
 import pytest
 
 from pgswarm.errors import ConfigError
+from pgswarm.executive import Agent
 from pgswarm.runner import (
     ChurnEvent,
     CountEvent,
@@ -101,6 +102,61 @@ def test_robustness_churn_runs_to_completion() -> None:
     assert all(4 <= c <= 12 for c in counts) and len(set(counts)) > 1
     assert all(p["end"] - p["start"] == 500 for p in result.periods[:-1])
     assert [e["kind"] for e in result.events].count("churn") == len(result.periods) - 1
+
+
+def test_churn_that_lost_tokens_completes_by_observation() -> None:
+    """Churn every 100 ticks at 4-12 agents used to hang (seed 0: 15,000 ticks, not done): a
+    removed robot's unshared tokens left a full row counted short. Robots waiting in front of
+    the row now see it full and share that observation."""
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=8,
+            seed=0,
+            bricks_per_area=8,
+            events=("churn:100:4-12",),
+            max_ticks=15_000,
+        )
+    )
+    check_complete(result, 8)
+    assert any(e["kind"] == "observe" for e in result.log)
+
+
+@pytest.mark.parametrize(("seed", "step"), [(5, 3), (6, 4)])
+def test_adaptability_seeds_that_forked_complete(seed: int, step: int) -> None:
+    """Seeds whose sensor report lost a fork to a deeper branch (before: stuck at 12,000 ticks
+    with the rows wrong); the sensed branch now wins and the swarm ends with the right rows."""
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="large",
+            agents=16,
+            seed=seed,
+            bricks_per_area=8,
+            events=(f"remove-red@step{step}+20",),
+            max_ticks=12_000,
+        )
+    )
+    check_complete(result, 8)
+
+
+def test_removed_agents_are_stopped(monkeypatch: pytest.MonkeyPatch) -> None:
+    stopped: list[str] = []
+    original = Agent.stop
+
+    def stop(self: Agent) -> None:
+        stopped.append(self.agent_id)
+        original(self)
+
+    monkeypatch.setattr(Agent, "stop", stop)
+    result = run(
+        RunOptions(
+            "brick_layering", layout="physical", agents=3, seed=4, events=("agents-2@tick60",)
+        )
+    )
+    assert len(stopped) == 2 and len(set(stopped)) == 2
+    assert result.agents_final == 1 and not set(stopped) & set(result.agreement["epochs"])
 
 
 def test_agents_added_and_removed_at_ticks() -> None:

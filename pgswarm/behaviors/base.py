@@ -5,6 +5,11 @@ The executive's Execute(behaviour, parameters, criteria) is incremental: each ag
 A tick that returns :attr:`Status.SUCCESS` reports one success event (for collect(): one brick
 delivered); the executive turns it into a success token. A behaviour keeps working across
 successes until the executive stops calling it (its action is complete or the agent switched).
+
+Optional: a behaviour may also offer ``observed() -> int``, the successes that its robot's own
+sensing shows reached (collect(): the destination's slot count once every slot was seen
+occupied; 0: nothing established). The executive turns a value above its count into an
+observation token (see pgswarm/executive/README.md).
 """
 
 from __future__ import annotations

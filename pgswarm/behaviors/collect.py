@@ -24,6 +24,13 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   the destination and waits in front of it for ``VISIT_TICKS`` before seeking again: the job may be
   done, and the robots that know it (their success tokens) are near the destination. Without
   this, robots hunting for bricks that no longer exist never meet the ones that finished.
+- :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
+  every slot of its destination area occupied (its belief, updated while delivering and while
+  waiting in front of the area in VISIT; from the second VISIT on, the robot moves on to slots
+  it has not seen yet), the area's slot count, else 0. The
+  executive turns that into an observation token (a floor on the action's count), so a finished
+  row completes even when success tokens were lost with a removed robot. Slots do not tell
+  colours: the claim is that the row is full, and a row only ever holds its fill's colour.
 - :meth:`Collect.stop` KEEPS a carried brick: the robot halts holding it. The next collect()
   delivers it if the colour matches its item, otherwise it discards it in the field first. A real
   robot cannot drop a brick in front of the target rows without spoiling them, and keeping it
@@ -136,6 +143,13 @@ class Collect:
         self._discard_point: tuple[float, float] | None = None
         self._last_seen = 0  # behaviour tick at which a brick of the item was last seen
         self._wait_at = (0.0, 0.0)
+        self._observed = 0
+        self._visits = 0  # VISIT phases entered
+
+    def observed(self) -> int:
+        """Successes that the robot's own sensing shows reached: the destination's slot count
+        once every slot has been seen occupied, else 0 (see the module doc)."""
+        return self._observed
 
     @classmethod
     def from_params(
@@ -227,10 +241,38 @@ class Collect:
             self._go(Phase.SEEK)
             return self._seek()
         if self._since == 1:
-            self._wait_at = self._waiting_point()
+            self._visits += 1
+            self._wait_at = self._visit_point()
         if self.skills.drive_to(*self._wait_at, tolerance=0.3) is Status.SUCCESS:
             self.skills.halt()
+            if self._slots and self._since % LOOK_EVERY == 0:
+                # In front of the destination: look at its slots (is the job done?), then move
+                # on to slots not seen yet, so that one robot's view covers the whole row.
+                self._look_at_slots()
+                full = not np.any(self._belief != SLOT_OCCUPIED)
+                self._observed = len(self._slots) if full else 0
+                if self._visits > 1:
+                    self._wait_at = self._visit_point()
         return Status.RUNNING
+
+    def _visit_point(self) -> tuple[float, float]:
+        """Where to wait in VISIT: on a first visit a random :meth:`_waiting_point`; on later
+        ones (the job still looked undone) WAIT_OFFSET [m] in front of the nearest destination
+        slot not seen yet, so that the robot's view comes to cover the whole row."""
+        unseen = np.flatnonzero(self._belief == SLOT_UNSEEN) if self._slots else ()
+        if self._visits <= 1 or len(unseen) == 0:
+            return self._waiting_point()
+        x, y, _ = self.skills.pose()
+        pts = np.asarray(self._slots)[unseen]
+        k = int(np.argmin((pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2))
+        area = self.skills.region(self.destination)
+        field = self.skills.region(FIELD)
+        nx, ny = field.center[0] - area.center[0], field.center[1] - area.center[1]
+        norm = max(math.hypot(nx, ny), 1e-9)
+        return (
+            float(pts[k, 0]) + WAIT_OFFSET * nx / norm,
+            float(pts[k, 1]) + WAIT_OFFSET * ny / norm,
+        )
 
     def _waiting_point(self) -> tuple[float, float]:
         """A point to wait at, out of the way: for an area, WAIT_OFFSET [m] in front of it (toward
@@ -388,7 +430,9 @@ class Collect:
             cand = np.flatnonzero(self._belief != SLOT_OCCUPIED)
             if cand.size == 0:
                 self._slot = -1
+                self._observed = len(self._slots)  # every slot seen occupied
                 return
+        self._observed = 0
         if randomise:
             slot = int(cand[self.rng.integers(cand.size)])
         else:

@@ -26,7 +26,7 @@ Line by line::
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -34,9 +34,9 @@ from pgswarm.behaviors.base import Behavior, BehaviorFactory, Status
 from pgswarm.comms.radio import RadioPort
 from pgswarm.comms.sensor import SensorReading
 from pgswarm.errors import ConfigError, choices
-from pgswarm.executive.epochs import EpochRecord, child_epoch, is_newer, root_epoch, state_text
+from pgswarm.executive.epochs import EpochRecord, child_epoch, root_epoch, state_text
 from pgswarm.executive.events import EventLog, plan_text
-from pgswarm.executive.gossip import Gossip, Message
+from pgswarm.executive.gossip import Gossip
 from pgswarm.executive.mappings import GroundAction, SwarmProgram, action_text
 from pgswarm.executive.tokens import Token, TokenSet
 from pgswarm.planning import Action, Atom, ParallelPlan
@@ -114,6 +114,8 @@ class Agent:
         self._serial = 0
         self._behavior: Behavior | None = None
         self._behavior_action: GroundAction | None = None
+        self._observed: Callable[[], int] | None = None  # the behaviour's observed(), if any
+        self._observed_sent: dict[tuple[str, str], int] = {}
         self._unsolvable_logged = False
         # M_pred, grounded: atoms, their truth values and which counts each one reads.
         self._preds = program.mappings.ground_predicates()
@@ -129,6 +131,8 @@ class Agent:
         self._dirty_keys: set[str] = set()
         self._complete_cache: dict[str, bool] = {}
         self._ready: GroundAction | None = None  # quiet-tick fast path (see tick)
+        self._goal_state: frozenset[Atom] | None = None
+        self._goal = False
         self._plan_ground: tuple[tuple[GroundAction, ...], ...] = ()
         # External sensor: the latest fresh report, if any.
         self._reading: SensorReading | None = None
@@ -151,16 +155,20 @@ class Agent:
     # ------------------------------------------------------------------ EvalContext
 
     def count(self, action: str) -> int:
-        """Tokens of ``action`` that the current epoch counts (its own + inherited)."""
+        """Tokens of ``action`` that the current epoch counts (its own + inherited), raised to
+        the largest observation of it (see :meth:`_observe`)."""
         rec = self.record
-        n = self.tokens.count(rec.id, action)
+        tokens = self.tokens
+        n = tokens.count(rec.id, action)
+        floor = tokens.floor(rec.id, action)
         while action in rec.inherit and rec.parent is not None:
             parent = self._records.get(rec.parent)
             if parent is None:
                 break
             rec = parent
-            n += self.tokens.count(rec.id, action)
-        return n
+            n += tokens.count(rec.id, action)
+            floor = max(floor, tokens.floor(rec.id, action))
+        return n if n >= floor else floor  # [choice] an observation is a floor, not a success
 
     def init(self, atom: str) -> bool:
         """Whether ``atom`` (PDDL text) holds in the current plan's initial state."""
@@ -229,7 +237,11 @@ class Agent:
         # Lines 23-27: Evaluate, and replan when the state changed.
         if self._dirty_all or self._dirty_sensor or self._dirty_keys:
             self._evaluate(now)
-        done = self.program.goal_holds(self.current_state)
+        state = self.current_state
+        if state is not self._goal_state:  # plan.isComplete, cached per state object
+            self._goal_state = state
+            self._goal = self.program.goal_holds(state)
+        done = self._goal
         if done != self.done:
             self.done = done
             if done:
@@ -302,7 +314,12 @@ class Agent:
             self._stop_behavior()
             self._behavior = self.make_behavior(ground.behavior, ground.params)
             self._behavior_action = ground
+            self._observed = getattr(self._behavior, "observed", None)
         status = self._behavior.tick()
+        if self._observed is not None:
+            seen = self._observed()
+            if seen > 0:
+                self._observe(ground, seen, now)
         if status is Status.SUCCESS:
             token = Token(self.agent_id, self._serial, self.record.id, ground.key)
             self._serial += 1
@@ -313,11 +330,29 @@ class Agent:
             # [choice] a failed behaviour is stopped; the next tick starts a fresh one.
             self._stop_behavior()
 
+    def _observe(self, ground: GroundAction, seen: int, now: int) -> None:
+        """[choice] The behaviour's own sensing shows its target reached as if by ``seen``
+        successes (e.g. every slot of the destination seen occupied). When that is more than
+        this epoch counts, an observation token (a floor of ``seen``) is made and gossiped like
+        a success: tokens lost with a removed robot can no longer leave a physically finished
+        action incomplete forever."""
+        key = ground.key
+        rec_id = self.record.id
+        if self._observed_sent.get((rec_id, key), 0) >= seen or self.count(key) >= seen:
+            return
+        self._observed_sent[(rec_id, key)] = seen
+        token = Token(self.agent_id, self._serial, rec_id, key, seen)
+        self._serial += 1
+        self._add(token)
+        if self.log is not None:
+            self.log.record(now, self.agent_id, "observe", f"{key} >= {seen} epoch={rec_id}")
+
     def _stop_behavior(self) -> None:
         if self._behavior is not None:
             self._behavior.stop()
             self._behavior = None
             self._behavior_action = None
+            self._observed = None
 
     # ------------------------------------------------------------------ completion
 
@@ -346,21 +381,48 @@ class Agent:
             self._ready = None
 
     def _receive(self, msgs: list[object], now: int) -> None:
-        for token in self.gossip.incoming_all(msgs, now):
+        new, best_msg, reading = self.gossip.receive(
+            msgs, now, self.record, self._last_reading_time
+        )
+        for token in new:
             self._token_arrived(token)
-        for msg in msgs:
-            if not isinstance(msg, Message):
-                continue
-            reading = msg.reading
-            if reading is not None and reading.time > self._last_reading_time:
-                self.sense_external(reading)  # relayed state information
-            epochs = msg.epochs
-            if epochs:
-                head = epochs[0]
-                if head.id != self.record.id and is_newer(head, self.record):
-                    for rec in epochs:
-                        self._records.setdefault(rec.id, rec)
-                    self._enter(head, now, "adopt")
+        if reading is not None:
+            self.sense_external(reading)  # relayed state information
+        if best_msg is not None:
+            # The newest epoch heard: adopting only the best head ends where adopting them one
+            # by one would (is_newer is a total order).
+            for rec in best_msg.epochs:
+                self._records.setdefault(rec.id, rec)
+            head = best_msg.epochs[0]
+            carry = self._carried(head)
+            self._enter(head, now, "adopt")
+            for action in carry:
+                token = Token(self.agent_id, self._serial, head.id, action)
+                self._serial += 1
+                self._add(token)
+
+    def _carried(self, head: EpochRecord) -> list[str]:
+        """[choice] This agent's own successes of its current epoch that the adopted ``head``
+        would not count: one action per token, to be re-issued in ``head``.
+
+        A fork's losing branch is abandoned, but the bricks its agents moved are in the world.
+        When ``head`` does not descend from the current epoch (a sibling branch: it cannot
+        count our epoch's tokens), each agent carries its *own* tokens of the current epoch over
+        for the actions that would be inherited across a replan to head's state (in both plans,
+        effects not holding yet). Each agent carries only its own, once, so nothing is counted
+        twice; those of an agent removed before adopting are left to observations.
+        """
+        current = self.record.id
+        rec: EpochRecord | None = head
+        while rec is not None:  # does head descend from the current epoch?
+            if rec.id == current:
+                return []
+            rec = self._records.get(rec.parent) if rec.parent is not None else None
+        mine = [t for t in self.tokens.own(self.agent_id) if t.epoch == current and not t.observed]
+        if not mine:
+            return []
+        keep = self._inherited(head.state)
+        return [t.action for t in mine if t.action in keep]
 
     def _enter(self, record: EpochRecord, now: int, kind: str | None) -> None:
         """Make ``record`` the current epoch: line 7's fresh successes, line 26's new state."""

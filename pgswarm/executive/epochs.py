@@ -39,7 +39,7 @@ def _hash(parent: str, state: frozenset[Atom]) -> str:
     return hashlib.sha1(f"{parent}|{state_text(state)}".encode()).hexdigest()[:16]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class EpochRecord:
     """One epoch of the chain.
 
@@ -86,7 +86,18 @@ def child_epoch(
 
 
 def is_newer(candidate: EpochRecord, current: EpochRecord) -> bool:
-    """Whether an agent in ``current`` adopts ``candidate``: deeper wins, then the smaller id."""
+    """Whether an agent in ``current`` adopts ``candidate``.
+
+    The branch based on the newest sensor information wins (larger ``sensed_at``), then the
+    deeper one, then the smaller id: a total order on (sensed_at, depth, id), and a replan's
+    child always follows its parent in it (sensed_at never decreases, depth grows), so agents
+    only move forward and forks converge. [choice] Sensor news first: a deeper branch made by
+    agents that had not heard a report (e.g. they completed a step by tokens meanwhile) must
+    not override the branch that replanned on the report; the work counted on the losing
+    branch is re-established by the winner's own counts, fresh reports and observations.
+    """
+    if candidate.sensed_at != current.sensed_at:
+        return candidate.sensed_at > current.sensed_at
     if candidate.depth != current.depth:
         return candidate.depth > current.depth
     return candidate.id < current.id

@@ -3,7 +3,8 @@
 Kinds: ``plan`` (a plan adopted; detail: its steps as text, see :func:`plan_text`), ``replan``
 (the evaluated state changed; detail: the new epoch and state), ``adopt`` (a newer epoch heard
 from a neighbour), ``step`` (a plan step found complete), ``token`` (a success), ``switch``
-(P_switchGroups moved the agent to another group), ``done`` (the goal holds), ``unsolvable``.
+(P_switchGroups moved the agent to another group), ``done`` (the goal holds), ``unsolvable``, ``observe`` (the agent's behaviour saw its action's
+target reached and the agent made an observation token).
 
 Agents format the detail only when a log is given and enabled, so a disabled log costs nothing.
 """
@@ -18,7 +19,17 @@ from pgswarm.planning import ParallelPlan
 
 __all__ = ["EVENT_KINDS", "Event", "EventLog", "plan_text"]
 
-EVENT_KINDS = ("plan", "replan", "adopt", "step", "token", "switch", "done", "unsolvable")
+EVENT_KINDS = (
+    "plan",
+    "replan",
+    "adopt",
+    "step",
+    "token",
+    "switch",
+    "done",
+    "unsolvable",
+    "observe",
+)
 
 
 class Event(NamedTuple):

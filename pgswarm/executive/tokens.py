@@ -9,11 +9,15 @@ executive counts only the tokens of the epochs it cares about (see ``pgswarm.exe
 For bounded gossip a set summarises itself as a :data:`Digest` (a version vector): for each
 origin agent, the length of the contiguous prefix of serials held (0..prefix-1) plus the few
 serials held beyond a gap. A neighbour that knows our digest sends only what we lack
-(:meth:`TokenSet.missing`), never the whole history.
+(:meth:`TokenSet.missing`), never the whole history. A set also keeps a 64-bit
+:attr:`TokenSet.fingerprint` (a sum of per-token hashes, order independent, maintained in O(1)
+per token): two sets with equal fingerprints hold the same tokens (barring a 2**-64 collision),
+so gossip can skip a neighbour, or a message, that has nothing new without comparing digests.
 """
 
 from __future__ import annotations
 
+import zlib
 from collections.abc import Iterable, Iterator, Mapping
 from typing import NamedTuple
 
@@ -25,13 +29,18 @@ class Token(NamedTuple):
 
     agent: id of the agent that succeeded; serial: its own running number (0, 1, ...);
     epoch: id of the plan epoch it was in; action: the ground action in PDDL text,
-    e.g. ``"(fill-area1 red-brick)"``.
+    e.g. ``"(fill-area1 red-brick)"``; observed: 0 for a success; N > 0 for an *observation*:
+    the robot's own sensing showed the action's target reached as if by N successes (e.g.
+    every one of an area's 64 slots seen occupied). An observation is not a success: it
+    raises the action's count to at least N in its epoch (a floor), it does not add to it.
+    It travels, merges and is repaired exactly like a success token.
     """
 
     agent: str
     serial: int
     epoch: str
     action: str
+    observed: int = 0
 
 
 Digest = Mapping[str, tuple[int, frozenset[int]]]
@@ -42,41 +51,90 @@ so it can be shared by reference in messages and compared by identity.
 """
 
 _EMPTY: frozenset[int] = frozenset()
+_MASK = (1 << 64) - 1
+_GAPLESS: list[tuple[int, frozenset[int]]] = []
+"""Interned gapless digest entries, ``_GAPLESS[p] == (p, frozenset())``, shared by every set in
+the process: equal entries of two digests are then usually the same object, and comparing
+digests is mostly identity checks (a value cache: it changes no result)."""
+
+
+def _gapless(prefix: int) -> tuple[int, frozenset[int]]:
+    while len(_GAPLESS) <= prefix:
+        _GAPLESS.append((len(_GAPLESS), _EMPTY))
+    return _GAPLESS[prefix]
+
+
+def _token_hash(origin: int, serial: int) -> int:
+    """A 64-bit hash of (origin agent's CRC-32, serial): splitmix64's finaliser."""
+    x = ((origin << 32) ^ serial) & _MASK
+    x = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
+    x = ((x ^ (x >> 27)) * 0x94D049BB133111EB) & _MASK
+    return x ^ (x >> 31)
 
 
 class TokenSet:
-    """A grow-only set of tokens with incremental per-(epoch, action) counts.
+    """A grow-only set of tokens with incremental per-(epoch, action) counts and floors.
+
+    Success tokens add to :meth:`count`; observation tokens (``observed > 0``) set
+    :meth:`floor` (a max, so merging stays idempotent and order-free).
 
     Counting is O(1); adding is O(1) amortised. ``version`` increases by one for every token
     that was new, so callers can cache anything derived from the set.
     """
 
-    __slots__ = ("_by_agent", "_counts", "_digest", "_digest_version", "_prefix", "version")
+    __slots__ = (
+        "_by_agent",
+        "_counts",
+        "_crc",
+        "_digest",
+        "_digest_version",
+        "_entries",
+        "_floors",
+        "_prefix",
+        "fingerprint",
+        "version",
+    )
 
     def __init__(self, tokens: Iterable[Token] = ()) -> None:
         self._by_agent: dict[str, dict[int, Token]] = {}
         self._prefix: dict[str, int] = {}
+        self._entries: dict[str, tuple[int, frozenset[int]]] = {}  # the live digest
+        self._crc: dict[str, int] = {}
         self._counts: dict[tuple[str, str], int] = {}
+        self._floors: dict[tuple[str, str], int] = {}
         self._digest: Digest = {}
         self._digest_version = -1
         self.version = 0
+        self.fingerprint = 0
+        """Order-independent 64-bit hash of the (agent, serial) pairs held (0 when empty)."""
         self.update(tokens)
 
     def add(self, token: Token) -> bool:
         """Add one token; True when it was new."""
-        own = self._by_agent.get(token.agent)
+        agent = token.agent
+        own = self._by_agent.get(agent)
         if own is None:
-            own = self._by_agent[token.agent] = {}
-            self._prefix[token.agent] = 0
-        if token.serial in own:
+            own = self._by_agent[agent] = {}
+            self._prefix[agent] = 0
+            self._crc[agent] = zlib.crc32(agent.encode())
+        serial = token.serial
+        if serial in own:
             return False
-        own[token.serial] = token
-        prefix = self._prefix[token.agent]
+        own[serial] = token
+        prefix = self._prefix[agent]
         while prefix in own:
             prefix += 1
-        self._prefix[token.agent] = prefix
+        self._prefix[agent] = prefix
+        if len(own) == prefix:
+            self._entries[agent] = _gapless(prefix)
+        else:
+            self._entries[agent] = (prefix, frozenset(s for s in own if s > prefix))
         key = (token.epoch, token.action)
-        self._counts[key] = self._counts.get(key, 0) + 1
+        if token.observed > 0:
+            self._floors[key] = max(self._floors.get(key, 0), token.observed)
+        else:
+            self._counts[key] = self._counts.get(key, 0) + 1
+        self.fingerprint = (self.fingerprint + _token_hash(self._crc[agent], serial)) & _MASK
         self.version += 1
         return True
 
@@ -102,6 +160,10 @@ class TokenSet:
         """Number of tokens for ``action`` (PDDL text) produced in ``epoch``."""
         return self._counts.get((epoch, action), 0)
 
+    def floor(self, epoch: str, action: str) -> int:
+        """The largest ``observed`` of the observations of ``action`` in ``epoch`` (0: none)."""
+        return self._floors.get((epoch, action), 0)
+
     def counts(self) -> dict[tuple[str, str], int]:
         """A copy of every (epoch, action) -> count."""
         return dict(self._counts)
@@ -111,6 +173,11 @@ class TokenSet:
         own = self._by_agent.get(agent)
         return 0 if own is None else len(own)
 
+    def own(self, agent: str) -> list[Token]:
+        """The tokens of origin ``agent`` held, in serial order."""
+        own = self._by_agent.get(agent)
+        return [] if own is None else [own[s] for s in sorted(own)]
+
     def next_serial(self, agent: str) -> int:
         """The serial that ``agent``'s next own token gets (one past the highest held)."""
         own = self._by_agent.get(agent)
@@ -119,12 +186,7 @@ class TokenSet:
     def digest(self) -> Digest:
         """A snapshot of what this set holds (see :data:`Digest`); cached until the set grows."""
         if self._digest_version != self.version:
-            snapshot: dict[str, tuple[int, frozenset[int]]] = {}
-            for agent, own in self._by_agent.items():
-                prefix = self._prefix[agent]
-                extra = _EMPTY if len(own) == prefix else frozenset(s for s in own if s > prefix)
-                snapshot[agent] = (prefix, extra)
-            self._digest = snapshot
+            self._digest = dict(self._entries)  # entries are kept current by add()
             self._digest_version = self.version
         return self._digest
 
@@ -138,8 +200,12 @@ class TokenSet:
         out: list[Token] = []
         if limit <= 0:
             return out
-        # Only origins whose digest entries differ can hold something the other lacks.
-        agents = [a for a, entry in self.digest().items() if digest.get(a) != entry]
+        # Only origins whose digest entries differ can hold something the other lacks (equal
+        # entries are mostly the same interned object: an identity check, then a comparison).
+        get = digest.get
+        agents = [
+            a for a, entry in self._entries.items() if (e := get(a)) is not entry and e != entry
+        ]
         n = len(agents)
         for i in range(n):
             agent = agents[(start + i) % n]

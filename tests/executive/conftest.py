@@ -1,7 +1,8 @@
 """Fixtures of the executive tests: a scripted toy world.
 
 Bricks per (area, colour), a collect behaviour that succeeds every ``k`` ticks when the move is
-possible, fixed agent positions, a radio and an optional external sensor. Not a physics model:
+possible (``observing``: it also reports its destination full, like collect()'s camera), fixed
+agent positions, a radio and an optional external sensor. Not a physics model:
 only what the executive's loop needs. Tests get the :class:`ToySwarm` class from the ``toy``
 fixture (the suite runs with ``--import-mode=importlib``, so test modules cannot import this).
 """
@@ -82,6 +83,17 @@ class ToyCollect:
         self.stops.append(f"{self.params['item']}:{self.params['destination']}")
 
 
+class ObservingToyCollect(ToyCollect):
+    """ToyCollect whose robot also sees its destination: a full area is observed as such."""
+
+    def observed(self) -> int:
+        dest = self.params["destination"]
+        if dest == FIELD:
+            return 0
+        n = self.world.in_area(dest)
+        return n if n >= self.world.sizes[dest] else 0
+
+
 class ToySwarm:
     """Agents in a toy world. positions: agent id -> (x, y) [m]; all in range by default."""
 
@@ -95,6 +107,7 @@ class ToySwarm:
         program: SwarmProgram | None = None,
         radio: Radio | None = None,
         log: bool = True,
+        observing: bool = False,
         **agent_kw: Any,
     ):
         self.program = program or SwarmProgram.from_scenario(load_scenario(scenario))
@@ -104,6 +117,7 @@ class ToySwarm:
         self.radio = radio or Radio(range_m=10.0, seed=seed)
         self.log = EventLog(enabled=log)
         self.k = k
+        self.observing = observing
         self.seed = seed
         self.agent_kw = agent_kw
         self.agents: dict[str, Agent] = {}
@@ -116,7 +130,8 @@ class ToySwarm:
 
     def factory(self, name: str, params: Mapping[str, str]) -> Behavior:
         assert name == "collect", name
-        return ToyCollect(self.world, params, self.k, self.stops)
+        cls = ObservingToyCollect if self.observing else ToyCollect
+        return cls(self.world, params, self.k, self.stops)
 
     def add(self, agent_id: str, position: tuple[float, float]) -> Agent:
         agent = Agent(

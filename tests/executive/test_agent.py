@@ -250,3 +250,53 @@ def test_disabled_log_records_nothing_and_bad_options_fail(toy):
         Agent("x", program, swarm.factory, index=0, seed=0, group_assignment="greedy")
     with pytest.raises(ConfigError, match="p_switch_groups"):
         Agent("x", program, swarm.factory, index=0, seed=0, p_switch_groups=2.0)
+
+
+@pytest.mark.parametrize("observing", [False, True])
+def test_tokens_lost_with_a_removed_agent_are_replaced_by_observation(toy, observing):
+    """r0 works out of everyone's range, so its tokens are its own; it is removed. The area is
+    full in the world but the others count less than its size: without observations they wait
+    forever; with them (a robot sees the full row) they finish."""
+    swarm = toy("brick_layering", 3, k=3, radio=Radio(range_m=1.0), observing=observing)
+    swarm.positions["r0"] = (50.0, 0.0)
+    swarm.run_until(lambda: len(swarm.agents["r0"].tokens) >= 2, 50)
+    lost = len(swarm.agents["r0"].tokens)
+    swarm.remove("r0")
+    if not observing:
+        swarm.run(400)
+        assert swarm.world.in_area("area1") == 4
+        assert all(a.count("(fill-area1 red-brick)") == 4 - lost for a in swarm.agents.values())
+        assert not any(a.done for a in swarm.agents.values())
+        return
+    swarm.run_until(swarm.all_done, 1000)
+    assert _filled(swarm) == GOAL
+    observed = swarm.log.of_kind("observe")
+    assert observed and "(fill-area1 red-brick) >= 4" in observed[0].detail
+    # An observation is a floor, not a success: no count exceeds the area's size through it.
+    r1 = swarm.agents["r1"]
+    assert any(t.observed for t in r1.tokens)
+
+
+def test_a_deeper_branch_without_the_report_is_left_for_the_sensed_one(toy):
+    """Only r0 hears that red was removed; r1 and r2, out of range, finish step 3 meanwhile
+    (a deeper epoch). When they meet, everyone takes the sensed branch (newest sensor
+    information first), not the deeper one, and the swarm rebuilds area1 (the rows the
+    others laid meanwhile are then seen full: observations)."""
+    swarm = toy("brick_layering", 3, k=3, radio=Radio(range_m=1.0), observing=True)
+    swarm.run_until(lambda: all(a.record.depth == 2 for a in swarm.agents.values()), 500)
+    swarm.world.areas[("area1", "red")] = 0
+    swarm.world.field["red"] += 4
+    swarm.positions["r0"] = (50.0, 0.0)
+    swarm.sensor_targets = {"r0"}
+    swarm.run(1)
+    swarm.sensor_targets = set()
+    sensed = swarm.agents["r0"].record
+    assert sensed.sensed_at >= 0
+    swarm.run_until(lambda: swarm.agents["r1"].record.depth > sensed.depth, 500)
+    deeper = swarm.agents["r1"].record
+    assert deeper.sensed_at < sensed.sensed_at
+    swarm.positions["r0"] = (0.05, 0.0)
+    swarm.run(3)
+    assert all(a.record.sensed_at >= sensed.sensed_at for a in swarm.agents.values())
+    swarm.run_until(swarm.all_done, 2000)
+    assert swarm.world.areas[("area1", "red")] == 4

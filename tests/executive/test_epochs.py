@@ -48,3 +48,19 @@ def test_ids_do_not_depend_on_the_hash_seed():
         assert out.returncode == 0, out.stderr
         ids.add(out.stdout.strip())
     assert len(ids) == 1
+
+
+def test_the_branch_with_the_newest_sensor_report_wins_over_a_deeper_one():
+    """A fork: one agent replanned on a sensor report, others (who had not heard it yet)
+    completed two more steps by tokens. The sensed branch must win, or the report is lost."""
+    root = root_epoch(S0)
+    sensed = child_epoch(root, S1, sensed_at=500, created_at=510)
+    unsensed = child_epoch(child_epoch(root, S0), S1)  # deeper, no report
+    assert unsensed.depth > sensed.depth
+    assert is_newer(sensed, unsensed) and not is_newer(unsensed, sensed)
+    newer_report = child_epoch(root, S0, sensed_at=600)
+    assert is_newer(newer_report, sensed) and not is_newer(sensed, newer_report)
+    # A child always follows its parent, so agents only move forward in the order.
+    for parent in (root, sensed, unsensed, newer_report):
+        assert is_newer(child_epoch(parent, S0), parent)
+        assert is_newer(child_epoch(parent, S1, sensed_at=100), parent)

@@ -108,3 +108,50 @@ def test_random_lossy_topologies_converge_to_the_union(n, loss, seed):
                     gossips[b].incoming(msgs[a], now)
     for g in gossips:
         assert set(g.tokens) == made
+
+
+def test_a_neighbour_holding_what_we_hold_gets_no_repair(monkeypatch):
+    history = _history(4, 20)
+    ga, gb = Gossip("a0", TokenSet(history)), Gossip("a1", TokenSet(history))
+    calls = []
+    original = TokenSet.missing
+
+    def missing(self, digest, limit, start=0):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return original(self, digest, limit, start)
+
+    monkeypatch.setattr(TokenSet, "missing", missing)
+    for now in range(64):  # several full anti-entropy scans
+        ma, mb = ga.outgoing(EPOCHS, now), gb.outgoing(EPOCHS, now)
+        assert ma.tokens == () and mb.tokens == ()
+        gb.incoming(ma, now)
+        ga.incoming(mb, now)
+    assert calls == []  # equal fingerprints: no digest was even compared
+    # One token more on a0's side: a1 gets it by repair within a few scans.
+    t = Token("a3", 20, "e0", "(fill-area1 red-brick)")
+    ga.tokens.add(t)
+    for now in range(64, 64 + 4 * ga.repair_every):
+        ma, mb = ga.outgoing(EPOCHS, now), gb.outgoing(EPOCHS, now)
+        gb.incoming(ma, now)
+        ga.incoming(mb, now)
+    assert t in gb.tokens and calls
+
+
+def test_a_message_with_our_fingerprint_is_not_decoded(monkeypatch):
+    history = _history(3, 5)
+    ga, gb = Gossip("a0", TokenSet(history)), Gossip("a1", TokenSet(history))
+    same = Message(
+        "a1", EPOCHS, gb.tokens.digest(), tuple(history[:4]), None, 15, gb.tokens.fingerprint
+    )
+    seen = []
+    original = TokenSet.update
+
+    def update(self, tokens):  # type: ignore[no-untyped-def]
+        seen.append(1)
+        return original(self, tokens)
+
+    monkeypatch.setattr(TokenSet, "update", update)
+    assert ga.incoming(same, 0) == [] and seen == []
+    extra = Token("a1", 99, "e0", "x")
+    other = Message("a1", EPOCHS, gb.tokens.digest(), (extra,), None, 16, 12345)
+    assert ga.incoming(other, 1) == [extra] and seen == [1]

@@ -101,3 +101,33 @@ def test_duplicates_are_rejected_and_membership_checks_content():
     assert t in ts
     assert Token("a", 0, "e", "(other)") not in ts
     assert ts.update([t, Token("b", 0, "e", "x")]) == [Token("b", 0, "e", "x")]
+
+
+@settings(max_examples=60, deadline=None)
+@given(sets_st, st.randoms(use_true_random=False))
+def test_fingerprint_is_order_free_and_tells_sets_apart(tokens, rnd):
+    shuffled = list(tokens)
+    rnd.shuffle(shuffled)
+    a, b = TokenSet(tokens), TokenSet(shuffled)
+    assert a.fingerprint == b.fingerprint
+    assert a.digest() == b.digest()
+    if tokens:
+        smaller = TokenSet(shuffled[1:])
+        assert smaller.fingerprint != a.fingerprint
+        assert a.missing(smaller.digest(), 100) == [shuffled[0]]
+    assert TokenSet().fingerprint == 0
+
+
+def test_observations_are_floors_not_successes():
+    s = TokenSet()
+    key = ("e0", "(fill-area1 red-brick)")
+    for i in range(3):
+        s.add(Token("a", i, *key))
+    s.add(Token("b", 0, *key, observed=64))
+    s.add(Token("c", 0, *key, observed=10))  # a smaller floor changes nothing
+    assert s.count(*key) == 3 and s.floor(*key) == 64
+    assert s.floor("e1", key[1]) == 0  # per epoch
+    # An observation travels like any token: it is in the digest and in what others lack.
+    assert Token("b", 0, *key, observed=64) in s.missing(TokenSet().digest(), 10)
+    again = TokenSet(list(s))
+    assert again.floor(*key) == 64 and again.count(*key) == 3
