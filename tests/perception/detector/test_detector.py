@@ -134,3 +134,18 @@ def test_training_learns_to_find_rectangles() -> None:
     assert history[-1]["loss"] < 0.5 * history[0]["loss"]
     m, _ = mean_average_precision(model.detect(held_out.images), held_out.boxes, held_out.labels, 4)
     assert m > 0.5, m
+
+
+def test_shipped_weights_find_bricks_in_fresh_twin_views() -> None:
+    """The committed weights on views rendered now with a seed no training set used."""
+    from pgswarm.commands.detector import DEFAULT_WEIGHTS
+    from pgswarm.scenario import load_scenario
+    from pgswarm.sim.labelled_views import render_labelled_views
+
+    model = BrickDetector.load(DEFAULT_WEIGHTS)
+    assert model.metadata["data"]["count"] >= 1000  # trained on a real set, not a test stub
+    views = render_labelled_views(
+        load_scenario("brick_layering").layout("physical"), 40, seed=424242
+    )
+    m, per_class = mean_average_precision(model.detect(views.images), views.boxes, views.labels, 4)
+    assert m > 0.85, per_class
