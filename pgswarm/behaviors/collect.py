@@ -378,6 +378,9 @@ class Collect:
             self._look_at_slots()
             if self._belief[self._slot] != SLOT_OCCUPIED:
                 self._blocked_until[self._slot] = self._clock + BLOCKED_TICKS
+        if s.holding() is None:  # the brick was lost while placing: fetch another
+            self._go(Phase.SEEK)
+            return Status.RUNNING
         return self._start_delivery()
 
     def _discard(self) -> Status:

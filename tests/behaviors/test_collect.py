@@ -142,3 +142,36 @@ def test_bad_parameters_name_the_key_and_the_choices() -> None:
     assert "collect" in behavior_names()
     b = factory("collect", {"item": "red", "source": "field", "destination": "area1"})
     assert b.name == "collect"
+
+
+class _DropsWhilePlacing:
+    """A robot whose first place() fails after the brick fell out of the gripper."""
+
+    def __init__(self, inner: object) -> None:
+        self._inner = inner
+        self.lost = False
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._inner, name)
+
+    def holding(self) -> object:
+        return None if self.lost else self._inner.holding()  # type: ignore[attr-defined]
+
+    def place(self, area: str, slot: int) -> Status:
+        if not self.lost:
+            self.lost = True
+            return Status.FAILURE
+        return self._inner.place(area, slot)  # type: ignore[attr-defined]
+
+
+def test_a_brick_lost_while_placing_sends_the_robot_back_to_seek() -> None:
+    world = FlatWorld(tiny_layout(), seed=0)
+    robot = _DropsWhilePlacing(world.add_agent("a", (0.0, -0.5)))
+    b = Collect(robot, "red", "field", "area1", np.random.default_rng(0))  # type: ignore[arg-type]
+    for _ in range(3000):
+        b.tick()
+        world.step()
+        if robot.lost:
+            break
+    assert robot.lost, "the robot never tried to place"
+    assert b.phase is Phase.SEEK  # not stuck delivering with empty hands
