@@ -19,18 +19,41 @@ __all__ = ["TagDetection", "TagDetector"]
 # pupil-apriltags corner k -> OpenCV marker corner order (TL, TR, BR, BL).
 _PUPIL_TO_OPENCV = (1, 0, 3, 2)
 
-# One native detector per configuration, kept for the life of the process: destroying a
-# pupil-apriltags Detector after another one has been made can crash the process (the native
-# destroy frees the tag family before the detector), seen here in long test runs.
+# One native detector per configuration, shared by every TagDetector of that configuration.
 _DETECTORS: dict[tuple[str, int, float, bool], Any] = {}
+
+
+def _safe_detector_class() -> type:
+    """pupil-apriltags' Detector with its native teardown in the safe order.
+
+    Its own ``__del__`` frees the tag family before the detector, whose destroy then reads the
+    freed family (AprilTag's example destroys the detector first): a use-after-free that showed
+    here as a crashed test worker and as glibc's "corrupted size vs. prev_size" at exit.
+    """
+    from pupil_apriltags import Detector  # lazy: keeps `import pgswarm.perception` light
+
+    class SafeDetector(Detector):
+        def __del__(self) -> None:
+            ptr = getattr(self, "tag_detector_ptr", None)
+            if ptr is None:
+                return
+            self.libc.apriltag_detector_destroy.restype = None
+            self.libc.apriltag_detector_destroy(ptr)
+            self.tag_detector_ptr = None
+            families: dict[str, Any] = self.tag_families
+            for family, tf in families.items():
+                destroy = getattr(self.libc, f"{family}_destroy")
+                destroy.restype = None
+                destroy(tf)
+            families.clear()
+
+    return SafeDetector
 
 
 def _shared_detector(family: str, threads: int, quad_decimate: float, refine_edges: bool) -> Any:
     key = (family, threads, quad_decimate, refine_edges)
     if key not in _DETECTORS:
-        from pupil_apriltags import Detector  # lazy: keeps `import pgswarm.perception` light
-
-        _DETECTORS[key] = Detector(
+        _DETECTORS[key] = _safe_detector_class()(
             families=family,
             nthreads=threads,
             quad_decimate=quad_decimate,
