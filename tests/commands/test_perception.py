@@ -1,0 +1,85 @@
+"""``pgswarm perception``: fit-noise on a tiny budget, show, bad arguments; the twin measurements
+(a short localisation drive, a few brick views) meet the issue's goals."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pgswarm.cli import main
+from pgswarm.commands.perception import measure_bricks, measure_localization
+from pgswarm.perception.oracle import NoiseModel
+
+
+def test_fit_noise_on_a_tiny_budget_writes_a_loadable_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "noise.yaml"
+    code = main(
+        [
+            *("perception", "fit-noise", "--seconds", "4", "--views", "3", "--seed", "2"),
+            *("--detector", "none", "--output", str(out)),
+        ]
+    )
+    assert code == 0
+    model = NoiseModel.load(out)
+    prov = model.provenance
+    assert "--seconds 4 --seed 2 --views 3" in prov["command"]
+    assert prov["brick_boxes"] == "segmentation" and prov["measured"]["frames"] == 20
+    assert 0 < model.localization.position_std < 0.05
+    assert "localisation: position std" in capsys.readouterr().out
+    assert main(["perception", "show", str(out)]) == 0
+    assert "made by: pgswarm perception fit-noise" in capsys.readouterr().out
+
+
+def test_bad_arguments_exit_1_with_a_message(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["perception", "fit-noise", "--seconds", "0"]) == 1
+    assert "--seconds must be >= 1" in capsys.readouterr().err
+    assert main(["perception", "show", str(tmp_path / "missing.yaml")]) == 1
+    assert "missing.yaml" in capsys.readouterr().err
+
+
+def test_short_drive_localises_within_the_goals() -> None:
+    rec = measure_localization(seconds=20.0, seed=1)
+    assert len(rec.t) == 100  # 5 Hz
+    pos, yaw = rec.errors()
+    odo_pos, _ = rec.errors("odometry")
+    rmse = math.sqrt(float(np.mean(pos**2)))
+    assert rmse <= 0.03
+    assert math.degrees(math.sqrt(float(np.mean(yaw**2)))) <= 2.0
+    assert rec.accepted.sum() >= 30
+    # Odometry alone drifts: the fixes are doing the work.
+    assert math.sqrt(float(np.mean(odo_pos**2))) > 2 * rmse
+
+
+def test_brick_views_localise_bricks_within_1_5_cm() -> None:
+    rec = measure_bricks(views=6, seed=4)
+    ok = rec.detected & (rec.range_m >= 0.4) & (rec.range_m <= 1.5)
+    assert ok.sum() >= 15
+    assert float(np.max(rec.error_xy[ok])) <= 0.015
+    assert float(np.median(rec.error_xy[ok])) <= 0.005
+    assert np.all(np.isnan(rec.error_xy[~rec.detected]))
+
+
+def test_detector_boxes_are_matched_to_the_truth_by_iou_and_colour() -> None:
+    from pgswarm.perception.detector.boxes import Detection
+
+    class Fixed:
+        """Always one red 20 px box in the image centre."""
+
+        def detect(self, images: np.ndarray) -> list[list[Detection]]:
+            return [[Detection((150.0, 110.0, 170.0, 130.0), 0, 0.9)] for _ in images]
+
+    truth = measure_bricks(views=3, seed=4)
+    rec = measure_bricks(views=3, seed=4, detector=Fixed(), detector_name="fixed")
+    assert rec.boxes == "fixed" and len(rec.view) == len(truth.view)
+    # A fixed box matches at most one brick per view, and only a red one.
+    assert rec.detected.sum() <= 3
+    assert set(rec.color[rec.detected]) <= {"red"}
+    assert rec.false_positives == 3 - int(rec.detected.sum())
+    assert np.all(np.isnan(rec.error_xy[~rec.detected]))
