@@ -11,7 +11,7 @@ from pgswarm import __version__
 from pgswarm.errors import PgswarmError
 
 # Subcommand modules under pgswarm/commands/, in the order --help lists them.
-COMMANDS: tuple[str, ...] = ("bench", "demo", "detector", "plan", "run", "view")
+COMMANDS: tuple[str, ...] = ("bench", "demo", "detector", "perception", "plan", "run", "view")
 
 EXIT_BAD_INPUT = 1
 
