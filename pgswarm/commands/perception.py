@@ -37,7 +37,6 @@ __all__ = [
     "register",
 ]
 
-SEG_GEOM = 5  # mujoco.mjtObj.mjOBJ_GEOM: the object type in a segmentation render
 SHIPPED_WEIGHTS = (
     Path(__file__).resolve().parents[1] / "perception/detector/weights/brick_detector.pt"
 )
@@ -272,25 +271,6 @@ class BrickRecord:
     meta: dict[str, Any] = field(default_factory=dict)
 
 
-def _segmentation_boxes(
-    seg: np.ndarray, brick_of_geom: np.ndarray, min_pixels: int
-) -> dict[int, tuple[float, float, float, float]]:
-    """Brick index -> tight box (x0, y0, x1, y1) [px] of its visible pixels."""
-    geom = np.where(seg[..., 1] == SEG_GEOM, seg[..., 0], -1)
-    brick = np.where(geom >= 0, brick_of_geom[np.clip(geom, 0, None)], -1)
-    out: dict[int, tuple[float, float, float, float]] = {}
-    for k in np.unique(brick[brick >= 0]):
-        rows, cols = np.nonzero(brick == k)
-        if rows.size >= min_pixels:
-            out[int(k)] = (
-                float(cols.min()),
-                float(rows.min()),
-                float(cols.max() + 1),
-                float(rows.max() + 1),
-            )
-    return out
-
-
 def measure_bricks(
     views: int = 150,
     seed: int = 0,
@@ -315,6 +295,7 @@ def measure_bricks(
     from pgswarm.perception.tag_map import TagMap
     from pgswarm.robot import CameraFrame
     from pgswarm.scenario import BRICK_COLORS, load_scenario
+    from pgswarm.sim.labelled_views import brick_boxes
     from pgswarm.sim.render import Renderer, camera_matrix
     from pgswarm.sim.scene import SceneOptions, build_scene
 
@@ -375,8 +356,9 @@ def measure_bricks(
             scene.set_state(scene.state())  # forward kinematics of the posed scene
             rgb = renderer.rgb(data, r0.camera)
             depth = renderer.depth(data, r0.camera)
-            seg = _render_segmentation(renderer, data, r0.camera)
-            truth_boxes = _segmentation_boxes(seg, brick_of_geom, min_pixels)
+            truth_boxes = brick_boxes(
+                renderer.segmentation(data, r0.camera), brick_of_geom, min_pixels
+            )
             r_wc = data.cam_xmat[r0.camera].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
             p_wc = data.cam_xpos[r0.camera].copy()
             frame = CameraFrame(rgb, depth, k_mat, float(v), float(pan), float(tilt))
@@ -453,18 +435,6 @@ def measure_bricks(
             "min_pixels": min_pixels,
         },
     )
-
-
-def _render_segmentation(renderer: Any, data: Any, camera: int) -> np.ndarray:
-    """(H, W, 2) int32 segmentation (object id, object type) through the renderer's MuJoCo
-    renderer (pgswarm.sim.render.Renderer has no segmentation method of its own yet)."""
-    inner = renderer._renderer
-    inner.enable_segmentation_rendering()
-    try:
-        inner.update_scene(data, camera)
-        return np.asarray(inner.render()).copy()
-    finally:
-        inner.disable_segmentation_rendering()
 
 
 # The command -----------------------------------------------------------------------------------

@@ -20,9 +20,10 @@ import numpy as np
 
 from pgswarm.errors import PgswarmError
 from pgswarm.scenario import BRICK_COLORS, Layout
+from pgswarm.sim.render import Renderer
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
 
-__all__ = ["LabelledViews", "Randomisation", "render_labelled_views"]
+__all__ = ["LabelledViews", "Randomisation", "brick_boxes", "render_labelled_views"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,29 @@ class LabelledViews:
     meta: dict[str, object]
 
 
+def brick_boxes(
+    geom_ids: np.ndarray, brick_of_geom: np.ndarray, min_pixels: int
+) -> dict[int, tuple[float, float, float, float]]:
+    """Brick index -> tight box (x0, y0, x1, y1) [px] of its visible pixels.
+
+    geom_ids: (H, W) geom id per pixel, -1 for none (:meth:`Renderer.segmentation`);
+    brick_of_geom: (ngeom,) brick index of each geom, -1 for geoms of no brick; bricks with
+    fewer than ``min_pixels`` visible pixels are left out.
+    """
+    brick = np.where(geom_ids >= 0, brick_of_geom[np.clip(geom_ids, 0, None)], -1)
+    out: dict[int, tuple[float, float, float, float]] = {}
+    for k in np.unique(brick[brick >= 0]):
+        rows, cols = np.nonzero(brick == k)
+        if rows.size >= min_pixels:
+            out[int(k)] = (
+                float(cols.min()),
+                float(rows.min()),
+                float(cols.max() + 1),
+                float(rows.max() + 1),
+            )
+    return out
+
+
 def _yaw_quat(yaw: float) -> np.ndarray:
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
@@ -79,9 +103,7 @@ class _Stage:
         m = self.scene.model
         if width > m.vis.global_.offwidth or height > m.vis.global_.offheight:
             raise PgswarmError(f"view {width}x{height} exceeds the offscreen buffer")
-        self.renderer = mujoco.Renderer(m, height=height, width=width)
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self.renderer = Renderer(m, width, height)
         self.camera = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, "r0/camera")
         self.brick_of_geom = np.full(m.ngeom, -1, dtype=int)
         self.brick_names = list(self.scene.bricks)
@@ -168,23 +190,11 @@ def _draw_view(
         d.qpos[r.free_qpos : r.free_qpos + 3] = [xy[0], xy[1], 0.0]
         d.qpos[r.free_qpos + 3 : r.free_qpos + 7] = _yaw_quat(rng.uniform(-math.pi, math.pi))
     mujoco.mj_forward(m, d)
-    rend = stage.renderer
-    rend.disable_segmentation_rendering()
-    rend.update_scene(d, camera=stage.camera)
-    rgb = rend.render().copy()
-    rend.enable_segmentation_rendering()
-    rend.update_scene(d, camera=stage.camera)
-    seg = rend.render()
-    rend.disable_segmentation_rendering()
-    geom_ids = np.where(seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
-    brick = np.where(geom_ids >= 0, stage.brick_of_geom[np.clip(geom_ids, 0, None)], -1)
-    boxes, labels = [], []
-    for k in np.unique(brick[brick >= 0]):
-        rows, cols = np.nonzero(brick == k)
-        if rows.size < rand.min_pixels:
-            continue
-        boxes.append([cols.min(), rows.min(), cols.max() + 1, rows.max() + 1])
-        labels.append(stage.colour_index[k])
+    rgb = stage.renderer.rgb(d, stage.camera)
+    geom_ids = stage.renderer.segmentation(d, stage.camera)
+    found = brick_boxes(geom_ids, stage.brick_of_geom, rand.min_pixels)
+    boxes = [found[k] for k in sorted(found)]
+    labels = [stage.colour_index[k] for k in sorted(found)]
     return (
         rgb,
         np.asarray(boxes, np.float32).reshape(-1, 4),

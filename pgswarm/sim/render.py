@@ -116,6 +116,17 @@ class Renderer:
         self._renderer.disable_depth_rendering()
         return out
 
+    def segmentation(self, data: mujoco.MjData, camera: str | int) -> np.ndarray:
+        """(H, W) int32 id of the geom seen at each pixel, -1 where no geom is (sky, skybox)."""
+        self._renderer.enable_segmentation_rendering()
+        try:
+            self._renderer.update_scene(data, _camera_id(self.model, camera))
+            seg = self._renderer.render()
+        finally:
+            self._renderer.disable_segmentation_rendering()
+        is_geom = seg[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+        return np.where(is_geom, seg[..., 0], -1).astype(np.int32)
+
     def close(self) -> None:
         """Free the GL context."""
         self._renderer.close()

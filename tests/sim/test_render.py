@@ -91,3 +91,20 @@ def test_projection_matches_the_camera_model(renderer_and_scene) -> None:
     assert depth[HEIGHT // 2, WIDTH // 2] == pytest.approx(ahead, abs=0.01)
     with pytest.raises(PgswarmError, match="no camera 'r9/camera'"):
         renderer.rgb(scene.data, "r9/camera")
+
+
+def test_segmentation_shows_a_brick_where_its_centre_projects(renderer_and_scene) -> None:
+    renderer, scene = renderer_and_scene
+    _pose_robot(scene, 0.0, -0.2, 0.0, tilt=0.6)
+    brick = scene.bricks["red_0"]
+    adr = brick.qpos
+    scene.data.qpos[adr : adr + 7] = [0.55, -0.2, 0.0096, 1, 0, 0, 0]
+    mujoco.mj_forward(scene.model, scene.data)
+    ids = renderer.segmentation(scene.data, scene.robots["r0"].camera)
+    assert ids.shape == (HEIGHT, WIDTH) and ids.dtype == np.int32
+    u, v = project(
+        scene.model, scene.data, "r0/camera", scene.data.xpos[[brick.body]], WIDTH, HEIGHT
+    )[0]
+    seen = ids[int(v), int(u)]
+    assert seen >= 0 and scene.model.geom_bodyid[seen] == brick.body
+    assert (ids == -1).sum() < ids.size  # the floor is a geom too
