@@ -7,6 +7,7 @@ from pgswarm.sim.placement import Placement, place
 from pgswarm.sim.render import Renderer, camera_matrix, project
 from pgswarm.sim.scene import BrickIndex, RobotIndex, Scene, SceneOptions, build_scene
 from pgswarm.sim.tags import tag_image, tag_map, write_tag_map
+from pgswarm.sim.twin_robot import TwinRobot, step_robots
 
 __all__ = [
     "BRICK_XML",
@@ -19,6 +20,7 @@ __all__ = [
     "RobotIndex",
     "Scene",
     "SceneOptions",
+    "TwinRobot",
     "arena_spec",
     "brick_spec",
     "build_scene",
@@ -26,6 +28,7 @@ __all__ = [
     "place",
     "project",
     "robot_spec",
+    "step_robots",
     "tag_image",
     "tag_map",
     "write_tag_map",
