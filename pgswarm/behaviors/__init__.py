@@ -4,7 +4,9 @@ from pgswarm.behaviors.base import Behavior, BehaviorFactory, Status
 from pgswarm.behaviors.collect import Collect, Phase
 from pgswarm.behaviors.registry import (
     BehaviorBuilder,
+    BehaviorSpec,
     behavior_names,
+    behavior_specs,
     make_factory,
     register_behavior,
 )
@@ -25,12 +27,14 @@ __all__ = [
     "Behavior",
     "BehaviorBuilder",
     "BehaviorFactory",
+    "BehaviorSpec",
     "Collect",
     "Phase",
     "Sighting",
     "Skills",
     "Status",
     "behavior_names",
+    "behavior_specs",
     "make_factory",
     "register_behavior",
 ]

@@ -1,14 +1,17 @@
-"""The behaviour registry: names the executive's M_act may use, and per-robot factories.
+"""The one behaviour registry: what M_act may name, and how each behaviour is built.
 
-``make_factory(skills, seed)`` gives the :data:`pgswarm.behaviors.base.BehaviorFactory` that the
-executive calls as ``factory(name, params)``; it builds the named behaviour bound to that robot's
-skills and its own seeded Generator. Worlds or experiments can add behaviours with
+Each entry holds a :class:`BehaviorSpec` (parameter names, and which of them name places: an area
+or the field), which the executive's mapping validation reads, and a builder, which
+``make_factory(skills, seed)`` uses: the :data:`pgswarm.behaviors.base.BehaviorFactory` that the
+executive calls as ``factory(name, params)`` builds the named behaviour bound to that robot's
+skills and its own seeded Generator. Worlds or experiments add behaviours with
 :func:`register_behavior`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,22 +20,60 @@ from pgswarm.behaviors.collect import Collect
 from pgswarm.behaviors.skills import Skills
 from pgswarm.errors import ConfigError, choices
 
-__all__ = ["BehaviorBuilder", "behavior_names", "make_factory", "register_behavior"]
+__all__ = [
+    "BehaviorBuilder",
+    "BehaviorSpec",
+    "behavior_names",
+    "behavior_specs",
+    "make_factory",
+    "register_behavior",
+]
 
 BehaviorBuilder = Callable[[Skills, Mapping[str, str], np.random.Generator], Behavior]
 """Builds a behaviour: ``builder(skills, params, rng)``."""
 
-_BUILDERS: dict[str, BehaviorBuilder] = {"collect": Collect.from_params}
+
+@dataclass(frozen=True)
+class BehaviorSpec:
+    """A behaviour the mappings may name.
+
+    params: its parameter names (all required); places: those that name an area or ``field``.
+    """
+
+    name: str
+    params: tuple[str, ...]
+    places: tuple[str, ...] = ()
 
 
-def register_behavior(name: str, builder: BehaviorBuilder) -> None:
-    """Add (or replace) a behaviour under a name."""
+_SPECS: dict[str, BehaviorSpec] = {}
+_BUILDERS: dict[str, BehaviorBuilder] = {}
+
+
+def register_behavior(
+    name: str, builder: BehaviorBuilder, params: Iterable[str], places: Iterable[str] = ()
+) -> None:
+    """Add (or replace) a behaviour: its builder, parameter names and place parameters."""
+    spec = BehaviorSpec(name, tuple(params), tuple(places))
+    unknown = set(spec.places) - set(spec.params)
+    if unknown:
+        raise ConfigError(f"behaviour '{name}': places {sorted(unknown)} are not parameters")
+    _SPECS[name] = spec
     _BUILDERS[name] = builder
 
 
 def behavior_names() -> tuple[str, ...]:
     """Names of the registered behaviours, sorted."""
     return tuple(sorted(_BUILDERS))
+
+
+def behavior_specs() -> dict[str, BehaviorSpec]:
+    """The registered behaviours' specs, by name."""
+    return dict(_SPECS)
+
+
+register_behavior(
+    "collect", Collect.from_params, ("item", "source", "destination"), ("source", "destination")
+)
 
 
 def make_factory(skills: Skills, seed: int) -> BehaviorFactory:

@@ -21,15 +21,12 @@ from pgswarm.executive.gossip import Gossip, Message
 from pgswarm.executive.mappings import (
     FIELD,
     ActionMapping,
-    BehaviorSpec,
     GroundAction,
     GroundPredicate,
     Mappings,
     PredicateMapping,
     SwarmProgram,
     action_text,
-    known_behaviors,
-    register_behavior,
 )
 from pgswarm.executive.tokens import Digest, Token, TokenSet
 
@@ -40,7 +37,6 @@ __all__ = [
     "GROUP_ASSIGNMENTS",
     "ActionMapping",
     "Agent",
-    "BehaviorSpec",
     "Compiled",
     "Digest",
     "EpochRecord",
@@ -64,10 +60,8 @@ __all__ = [
     "child_epoch",
     "compile_expr",
     "is_newer",
-    "known_behaviors",
     "parse_expr",
     "plan_text",
-    "register_behavior",
     "root_epoch",
     "state_text",
 ]

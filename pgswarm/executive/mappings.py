@@ -6,7 +6,7 @@ Shape::
       objects: {red-brick: red, ...}          # PDDL object -> world name
       actions:                                # M_act: every action schema of the domain
         fill-area1:
-          behavior: collect                   # a registered behaviour (see register_behavior)
+          behavior: collect                   # a registered behaviour (see pgswarm.behaviors.register_behavior)
           params: {item: "?item", source: field, destination: area1}
           complete_when: "count(fill-area1 ?item) >= size(area1)"
       predicates:                             # M_pred: every predicate of the domain
@@ -23,12 +23,13 @@ Every error is a :class:`~pgswarm.errors.ConfigError` that names the file and th
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pgswarm.errors import ConfigError, PgswarmError, choices
+from pgswarm.behaviors.registry import behavior_specs
+from pgswarm.errors import ConfigError, choices
 from pgswarm.executive.expressions import (
     Compiled,
     Expr,
@@ -52,51 +53,16 @@ from pgswarm.scenario import Scenario
 __all__ = [
     "FIELD",
     "ActionMapping",
-    "BehaviorSpec",
     "GroundAction",
     "GroundPredicate",
     "Mappings",
     "PredicateMapping",
     "SwarmProgram",
     "action_text",
-    "known_behaviors",
-    "register_behavior",
 ]
 
 FIELD = "field"
 """The place name of a layout's field (where loose bricks lie)."""
-
-
-@dataclass(frozen=True)
-class BehaviorSpec:
-    """A behaviour the mappings may name.
-
-    params: its parameter names (all required); places: those that name an area or ``field``.
-    """
-
-    name: str
-    params: tuple[str, ...]
-    places: tuple[str, ...] = ()
-
-
-_BEHAVIORS: dict[str, BehaviorSpec] = {}
-
-
-def register_behavior(name: str, params: Iterable[str], places: Iterable[str] = ()) -> None:
-    """Make a behaviour name valid in mappings (the runner may add its own)."""
-    spec = BehaviorSpec(name, tuple(params), tuple(places))
-    unknown = set(spec.places) - set(spec.params)
-    if unknown:
-        raise PgswarmError(f"behaviour '{name}': places {sorted(unknown)} are not parameters")
-    _BEHAVIORS[name] = spec
-
-
-def known_behaviors() -> dict[str, BehaviorSpec]:
-    """The registered behaviours, by name."""
-    return dict(_BEHAVIORS)
-
-
-register_behavior("collect", ("item", "source", "destination"), places=("source", "destination"))
 
 
 def action_text(action: Action) -> str:
@@ -255,12 +221,13 @@ class Mappings:
                 if k not in allowed:
                     raise self._fail(f"{key}.{k}", f"unknown key; keys: {choices(allowed)}")
             behavior = entry.get("behavior")
-            if behavior not in _BEHAVIORS:
+            specs = behavior_specs()
+            if behavior not in specs:
                 raise self._fail(
                     f"{key}.behavior",
-                    f"unknown behaviour {behavior!r}; behaviours: {choices(_BEHAVIORS)}",
+                    f"unknown behaviour {behavior!r}; behaviours: {choices(specs)}",
                 )
-            bspec = _BEHAVIORS[behavior]
+            bspec = specs[behavior]
             params = self._section(entry.get("params", {}) or {}, f"{key}.params")
             schema_params = schemas[name].params
             for p in bspec.params:

@@ -7,8 +7,9 @@ from typing import Any
 
 import pytest
 
+from pgswarm.behaviors import Collect, register_behavior
 from pgswarm.errors import ConfigError
-from pgswarm.executive.mappings import Mappings, SwarmProgram, register_behavior
+from pgswarm.executive.mappings import Mappings, SwarmProgram
 from pgswarm.planning import Action, Atom, load_problem
 from pgswarm.scenario import load_scenario
 
@@ -221,7 +222,9 @@ def test_errors_name_the_key(brick, path, value, key, words):
 
 
 def test_registered_behaviours_become_valid(brick):
-    register_behavior("collect-gently", ("item", "source", "destination"), places=("source",))
+    register_behavior(
+        "collect-gently", Collect.from_params, ("item", "source", "destination"), ("source",)
+    )
     m = _load(brick, _set(["actions", "fill-area1", "behavior"], "collect-gently"))
     assert m.ground_action(Action("fill-area1", ("red-brick",))).behavior == "collect-gently"
 
