@@ -27,7 +27,6 @@ import mujoco
 import numpy as np
 import torch
 
-from pgswarm.commands.detector import DEFAULT_WEIGHTS
 from pgswarm.perception import (
     PerceptionPipeline,
     TagDetector,
@@ -35,7 +34,7 @@ from pgswarm.perception import (
     estimate_camera_pose,
 )
 from pgswarm.perception.camera import CameraIntrinsics
-from pgswarm.perception.detector import BrickDetector
+from pgswarm.perception.detector import SHIPPED_WEIGHTS, BrickDetector
 from pgswarm.robot import CameraFrame, Odometry
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.render import Renderer, camera_matrix
@@ -120,7 +119,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=30)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    detector = BrickDetector.load(DEFAULT_WEIGHTS)
+    detector = BrickDetector.load(SHIPPED_WEIGHTS)
     layout, scene, pose = _staged_scene()
     tag_map = TagMap.from_layout(layout)
     camera = scene.robots["r0"].camera

@@ -17,15 +17,11 @@ import sys
 import time
 from pathlib import Path
 
+from pgswarm.perception.detector.model import SHIPPED_WEIGHTS
+
 __all__ = ["DEFAULT_WEIGHTS", "register"]
 
-DEFAULT_WEIGHTS = (
-    Path(__file__).resolve().parent.parent
-    / "perception"
-    / "detector"
-    / "weights"
-    / "brick_detector.pt"
-)
+DEFAULT_WEIGHTS = SHIPPED_WEIGHTS
 
 
 def _size(text: str) -> tuple[int, int]:

@@ -138,11 +138,11 @@ def test_training_learns_to_find_rectangles() -> None:
 
 def test_shipped_weights_find_bricks_in_fresh_twin_views() -> None:
     """The committed weights on views rendered now with a seed no training set used."""
-    from pgswarm.commands.detector import DEFAULT_WEIGHTS
+    from pgswarm.perception.detector import SHIPPED_WEIGHTS
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.labelled_views import render_labelled_views
 
-    model = BrickDetector.load(DEFAULT_WEIGHTS)
+    model = BrickDetector.load(SHIPPED_WEIGHTS)
     assert model.metadata["data"]["count"] >= 1000  # trained on a real set, not a test stub
     views = render_labelled_views(
         load_scenario("brick_layering").layout("physical"), 40, seed=424242
