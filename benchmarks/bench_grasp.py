@@ -1,4 +1,4 @@
-"""Grasp success in the twin: randomised approach-pick-lift-hold-place trials, oracle perception.
+"""Grasp success in the twin: randomised approach-pick-lift-hold-place trials, oracle or camera perception.
 
 Run: ``.venv/bin/python benchmarks/bench_grasp.py [--trials 200] [--seed 0]
 [--write-baseline]``. Prints the success criteria, the success rate with its 95% Wilson

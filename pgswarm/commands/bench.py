@@ -5,7 +5,9 @@ IK, actuated fingers, friction holds the brick): randomised trials, each a full 
 lift, 2 s hold and place. Prints the success criteria, the success rate with its 95% Wilson
 interval, the failure modes counted and the median time per trial (simulated and wall), with a
 tqdm progress bar on stderr; ``--json`` also writes the full result (every trial) to a file.
-``--perception camera`` needs trained brick-detector weights and says so when they are missing.
+``--perception camera`` estimates the brick from the robot's RGB-D camera and odometry
+(:mod:`pgswarm.grasp.camera_estimate`, the committed detector weights; says so when they are
+missing); the output and the JSON name the perception that ran.
 ``--oracle-noise POS_M YAW_DEG`` adds Gaussian noise to the oracle's brick estimates.
 
 Exit codes: 0 when the run completed, 1 for bad input.
@@ -43,7 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--perception",
         choices=("oracle", "camera"),
         default="oracle",
-        help="brick pose source: oracle (ground truth) or camera (needs detector weights)",
+        help="brick pose source: oracle (ground truth) or camera (detector + depth + odometry)",
     )
     p.add_argument(
         "--oracle-noise",

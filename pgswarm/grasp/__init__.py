@@ -6,6 +6,7 @@ they run on any backend. :mod:`pgswarm.grasp.trials` is the grasp benchmark's ru
 the twin to the skills and is not imported here (it imports the world).
 """
 
+from pgswarm.grasp.camera_estimate import CameraBrickEstimator, CameraEstimateConfig
 from pgswarm.grasp.kinematics import ARM_BASE, TOOL_SITE, ArmKinematics, IKError, IKResult
 from pgswarm.grasp.skills import (
     BRICK_SIZE,
@@ -30,6 +31,8 @@ __all__ = [
     "ArmKinematics",
     "ArmSkill",
     "BrickEstimate",
+    "CameraBrickEstimator",
+    "CameraEstimateConfig",
     "GraspConfig",
     "IKError",
     "IKResult",

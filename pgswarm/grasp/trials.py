@@ -11,6 +11,14 @@ runs :class:`~pgswarm.grasp.skills.Pick` (approach, pre-grasp, grasp, lift, carr
 the brick for ``hold`` seconds, :class:`~pgswarm.grasp.skills.Place` and
 :class:`~pgswarm.grasp.skills.Retreat`.
 
+Perception: ``oracle`` gives the skills the true brick pose (plus optional noise); ``camera``
+gives them :class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator` (detector + depth +
+odometry, the robot interface only): the arm first moves to the carry pose on the side away from
+the brick, the camera looks until two fixes (at most 3 s), and the estimator is updated every
+control tick of the skills; the trial tells it the target's colour and a rough position (truth
+plus ``hint_noise``) to choose among same-coloured bricks, and the approach avoids the other
+bricks where the camera saw them. Criteria and failure modes are the same for both.
+
 Success criteria (all must hold; :data:`CRITERIA` states them for reports):
 1. the pick succeeds (the fingers close on the brick, within ``attempts`` tries);
 2. the brick is held through lift and hold: at the end of the hold its centre is at least
@@ -26,14 +34,15 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field, replace
 
 import mujoco
 import numpy as np
 
 from pgswarm.behaviors.base import Status
 from pgswarm.errors import ConfigError, choices
+from pgswarm.grasp.camera_estimate import BoxDetector, CameraBrickEstimator
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics
 from pgswarm.grasp.skills import (
     BRICK_SIZE,
@@ -93,7 +102,8 @@ class TrialOptions:
     min_place_distance: place point at least this far from the pick point [m]; hold: hold
     time [s]; held_height: least brick height at the end of the hold [m]; place_tolerance: [m];
     disturb_tolerance: [m]; oracle_noise: (position [m], yaw [rad]) standard deviations of the
-    oracle estimate; dt: control period [s]; time_limit: simulated seconds per trial [s].
+    oracle estimate; hint_noise: standard deviation per axis of the rough target position the
+    camera estimator is given to choose among same-coloured bricks [m]; dt: control period [s]; time_limit: simulated seconds per trial [s].
     """
 
     reach: tuple[float, float] = (0.12, 0.19)
@@ -106,6 +116,7 @@ class TrialOptions:
     place_tolerance: float = 0.015
     disturb_tolerance: float = 0.01
     oracle_noise: tuple[float, float] = (0.0, 0.0)
+    hint_noise: float = 0.02
     dt: float = 0.02
     time_limit: float = 40.0
 
@@ -163,7 +174,11 @@ class TrialRunner:
     Args:
         seed: batch seed (trial i uses numpy's Generator seeded with (seed, i)).
         perception: ``oracle`` (true brick pose in the robot frame, plus ``oracle_noise``) or
-            ``camera`` (needs trained detector weights; not available yet: raises ConfigError).
+            ``camera`` (:class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator`: the
+            committed brick detector on the robot's RGB-D frames plus odometry; the trial tells
+            it the target's colour and a rough position, the true one plus ``hint_noise``, only
+            to choose among bricks of that colour; neighbours are obstacles as the camera sees
+            them).
         options, config: trial and skill numbers.
     """
 
@@ -177,13 +192,6 @@ class TrialRunner:
         if perception not in PERCEPTION_LEVELS:
             raise ConfigError(
                 f"unknown perception level {perception!r}; levels: {choices(PERCEPTION_LEVELS)}",
-                None,
-                "perception",
-            )
-        if perception == "camera":
-            raise ConfigError(
-                "perception 'camera' needs trained brick-detector weights, which the repository "
-                "does not ship yet; use --perception oracle",
                 None,
                 "perception",
             )
@@ -204,6 +212,20 @@ class TrialRunner:
         model = self.scene.model
         self._lights = model.light_diffuse.copy()
         self._robot_xy = np.array(layout.field.center)
+        self.detector: BoxDetector | None = None
+        if perception == "camera":
+            from pgswarm.perception.detector import BrickDetector
+            from pgswarm.perception.detector import model as detector_model
+
+            weights = detector_model.SHIPPED_WEIGHTS  # looked up now, so tests can redirect it
+            if not weights.is_file():
+                raise ConfigError(
+                    f"perception 'camera' needs the trained brick-detector weights "
+                    f"{weights}, which are missing; use --perception oracle",
+                    None,
+                    "perception",
+                )
+            self.detector = BrickDetector.load(weights)
 
     # Scene set-up ------------------------------------------------------------------
     def _set_brick(self, name: str, x: float, y: float, yaw: float) -> None:
@@ -278,6 +300,49 @@ class TrialRunner:
                 break
         return best
 
+    # Camera perception -------------------------------------------------------------
+    def _look_config(self, hint: tuple[float, float]) -> GraspConfig:
+        """Skill numbers whose carry pose holds the arm on the side away from the brick (out of
+        the camera's view of it) while looking."""
+        cx, cy, cz = self.config.carry
+        side = -1.0 if hint[1] > 0 else 1.0
+        return replace(self.config, carry=(cx, side * abs(cy), cz))
+
+    def _look(self, camera: CameraBrickEstimator, seconds: float = 3.0, fixes: int = 2) -> None:
+        """Aim and observe until ``fixes`` accepted fixes or ``seconds`` [s] simulated."""
+        dt = self.options.dt
+        for _ in range(round(seconds / dt)):
+            camera.update()
+            if camera.fixes >= fixes:
+                return
+            step_robots(self.scene, [self.robot], dt)
+
+    def estimator_errors(self, index: int) -> tuple[float, float] | None:
+        """Set up trial ``index``, move the arm out of view, look with the camera estimator and
+        return its (position [m], long-axis yaw [rad]) error against the oracle, or None when
+        it found no brick. Needs ``perception='camera'``."""
+        if self.detector is None:
+            raise ConfigError("estimator_errors needs perception 'camera'", None, "perception")
+        opts, robot = self.options, self.robot
+        rng = np.random.default_rng([self.seed, index])
+        target, _, truth = self._setup(rng)
+        hint_rng = np.random.default_rng([self.seed, index, 2])
+        hint = (
+            truth.x + float(hint_rng.normal(0, opts.hint_noise)),
+            truth.y + float(hint_rng.normal(0, opts.hint_noise)),
+        )
+        skill = Retreat(robot, self.kin, self._look_config(hint), opts.dt)
+        while skill.tick() is Status.RUNNING:
+            step_robots(self.scene, [robot], opts.dt)
+        camera = CameraBrickEstimator(robot, self.detector, target.rsplit("_", 1)[0], hint)
+        self._look(camera)
+        est = camera.estimate()
+        if est is None:
+            return None
+        now = robot.oracle_brick(target)
+        yaw = abs((est.yaw - now[3] + math.pi / 2) % math.pi - math.pi / 2)
+        return (math.hypot(est.x - now[0], est.y - now[1]), yaw)
+
     # One trial ---------------------------------------------------------------------
     def run(self, index: int) -> TrialOutcome:
         """Run trial ``index`` of this batch (deterministic in (seed, index))."""
@@ -289,12 +354,24 @@ class TrialRunner:
         noise_rng = np.random.default_rng([self.seed, index, 1])
         start_neighbours = {n: scene.brick_pose(n)[:2].copy() for n in neighbours}
 
-        def estimate() -> BrickEstimate | None:
+        def oracle_estimate() -> BrickEstimate | None:
             est = robot.oracle_brick(target)
             sp, sy = opts.oracle_noise
             if sp > 0 or sy > 0:
                 est = est + np.array([*noise_rng.normal(0, sp, 2), 0.0, noise_rng.normal(0, sy)])
             return BrickEstimate.from_array(est)
+
+        camera: CameraBrickEstimator | None = None
+        estimate: Callable[[], BrickEstimate | None] = oracle_estimate
+        if self.perception == "camera":
+            hint_rng = np.random.default_rng([self.seed, index, 2])
+            hint = (
+                truth.x + float(hint_rng.normal(0, opts.hint_noise)),
+                truth.y + float(hint_rng.normal(0, opts.hint_noise)),
+            )
+            assert self.detector is not None
+            camera = CameraBrickEstimator(robot, self.detector, target.rsplit("_", 1)[0], hint)
+            estimate = camera.estimate
 
         dt = opts.dt
         conditions = {"picked": False, "held": False, "placed": False, "undisturbed": False}
@@ -309,9 +386,17 @@ class TrialRunner:
                     skill.stop()
                     break
                 step_robots(scene, [robot], dt)
+                if camera is not None:
+                    camera.update()
             return skill.status is Status.SUCCESS
 
+        if camera is not None:
+            run_skill(Retreat(robot, self.kin, self._look_config(hint), dt))
+            self._look(camera)
+
         def obstacles() -> list[tuple[float, float]]:
+            if camera is not None:
+                return camera.obstacles()
             out = []
             for n in neighbours:
                 x, y = robot.oracle_brick(n)[:2]
@@ -391,7 +476,7 @@ class TrialRunner:
             place_error=place_error,
             sim_time=round(scene.time, 4),
             wall_time=time.perf_counter() - wall0,
-            conditions=conditions,
+            conditions={k: bool(v) for k, v in conditions.items()},
         )
 
 

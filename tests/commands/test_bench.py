@@ -28,10 +28,16 @@ def test_grasp_bench_prints_and_writes_json(
     assert len(data["outcomes"]) == 2
 
 
-def test_camera_perception_says_weights_are_missing(capsys: pytest.CaptureFixture[str]) -> None:
+def test_camera_perception_names_missing_weights(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pgswarm.perception.detector import model
+
+    monkeypatch.setattr(model, "SHIPPED_WEIGHTS", tmp_path / "gone.pt")
     code = main(["bench", "grasp", "--trials", "1", "--perception", "camera", "--no-progress"])
     assert code == 1
-    assert "detector weights" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "detector weights" in err and "gone.pt" in err
 
 
 def test_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

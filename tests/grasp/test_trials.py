@@ -69,7 +69,5 @@ def test_batch_bookkeeping() -> None:
 def test_bad_arguments() -> None:
     with pytest.raises(ConfigError, match="levels: 'camera', 'oracle'"):
         TrialRunner(perception="lidar")
-    with pytest.raises(ConfigError, match="detector weights"):
-        TrialRunner(perception="camera")
     with pytest.raises(ConfigError, match="positive integer"):
         run_batch(0)
