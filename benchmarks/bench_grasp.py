@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from pgswarm.grasp.trials import format_summary, run_batch  # noqa: E402
+from pgswarm.sim.grasp_trials import format_summary, run_batch  # noqa: E402
 
 BASELINE = ROOT / "benchmarks" / "baselines" / "grasp.json"
 GOAL = 0.95

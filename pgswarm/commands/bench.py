@@ -1,6 +1,6 @@
 """``pgswarm bench grasp --trials N --seed S [--perception oracle|camera] [--json out.json]``.
 
-Runs the grasp-success benchmark of :mod:`pgswarm.grasp.trials` in the twin (physics grasps: mink
+Runs the grasp-success benchmark of :mod:`pgswarm.sim.grasp_trials` in the twin (physics grasps: mink
 IK, actuated fingers, friction holds the brick): randomised trials, each a full approach, pick,
 lift, 2 s hold and place. Prints the success criteria, the success rate with its 95% Wilson
 interval, the failure modes counted and the median time per trial (simulated and wall), with a
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     position, yaw = args.oracle_noise
     if not (math.isfinite(position) and math.isfinite(yaw) and position >= 0 and yaw >= 0):
         raise InputError(f"--oracle-noise must be two finite numbers >= 0, got {position} {yaw}")
-    from pgswarm.grasp.trials import TrialOptions, format_summary, run_batch
+    from pgswarm.sim.grasp_trials import TrialOptions, format_summary, run_batch
 
     options = TrialOptions(oracle_noise=(position, math.radians(yaw)))
     result = run_batch(

@@ -2,8 +2,9 @@
 
 :mod:`pgswarm.grasp.kinematics` (IK/FK) and :mod:`pgswarm.grasp.skills` (Approach, Pick, Place,
 Retreat) know only :class:`pgswarm.robot.Robot` and a brick pose estimate in the robot frame, so
-they run on any backend. :mod:`pgswarm.grasp.trials` is the grasp benchmark's runner: it wires
-the twin to the skills and is not imported here (it imports the world).
+they run on any backend. :class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator` makes that
+estimate from the robot's own camera and odometry. The grasp benchmark's runner, which wires the
+twin to these skills, is :mod:`pgswarm.sim.grasp_trials`.
 """
 
 from pgswarm.grasp.camera_estimate import CameraBrickEstimator, CameraEstimateConfig

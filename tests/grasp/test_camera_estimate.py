@@ -18,7 +18,7 @@ from pgswarm.grasp.camera_estimate import (
     fit_brick_top,
 )
 from pgswarm.grasp.skills import Retreat
-from pgswarm.grasp.trials import TrialRunner, run_batch
+from pgswarm.sim.grasp_trials import TrialRunner, run_batch
 from pgswarm.sim.twin_robot import step_robots
 
 DT = 0.02

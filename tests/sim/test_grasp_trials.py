@@ -7,7 +7,7 @@ import math
 import pytest
 
 from pgswarm.errors import ConfigError
-from pgswarm.grasp.trials import FAILURE_MODES, TrialRunner, run_batch, wilson_interval
+from pgswarm.sim.grasp_trials import FAILURE_MODES, TrialRunner, run_batch, wilson_interval
 
 Z = 1.959964
 

@@ -1,8 +1,7 @@
 """Randomised pick-and-place trials in the twin: the grasp-success benchmark's engine.
 
 This module is a runner: it wires the twin (:mod:`pgswarm.sim`) to the arm skills
-(:mod:`pgswarm.grasp.skills`), which themselves know only :class:`pgswarm.robot.Robot`. It is the
-one place in :mod:`pgswarm.grasp` that imports the world.
+(:mod:`pgswarm.grasp.skills`), which themselves know only :class:`pgswarm.robot.Robot`.
 
 One trial (seeded by ``(seed, index)``): one robot at rest in the field; a target brick of a random
 colour at a random position (within the arm's reach, in front of the robot) and yaw; 0-2

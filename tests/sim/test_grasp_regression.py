@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from pgswarm.grasp.trials import FAILURE_MODES, run_batch
+from pgswarm.sim.grasp_trials import FAILURE_MODES, run_batch
 
 BASELINE = Path(__file__).resolve().parents[2] / "benchmarks" / "baselines" / "grasp.json"
 TRIALS = 16
