@@ -45,6 +45,7 @@ __all__ = [
     "EvalContext",
     "Expr",
     "ExpressionError",
+    "FixedContext",
     "Vocabulary",
     "compile_expr",
     "parse_expr",
@@ -73,6 +74,33 @@ class EvalContext(Protocol):
     def sensed(self, area: str) -> bool:
         """Whether a fresh sensor report observed ``area``."""
         ...
+
+
+@dataclass(frozen=True)
+class FixedContext:
+    """An :class:`EvalContext` over fixed data: for evaluating mappings outside a run (tools,
+    tests). counts: ground action text -> tokens; init: atoms (text) true initially;
+    reading: (area, world colour) -> bricks of a sensor report, or None for no report."""
+
+    counts: Mapping[str, int] = field(default_factory=dict)
+    init_atoms: frozenset[str] = frozenset()
+    reading: Mapping[tuple[str, str], int] | None = None
+
+    def count(self, action: str) -> int:
+        return self.counts.get(action, 0)
+
+    def init(self, atom: str) -> bool:
+        return atom in self.init_atoms
+
+    def sensor(self, area: str, colour: str | None) -> int:
+        if self.reading is None:
+            return 0
+        if colour is None:
+            return sum(n for (a, _), n in self.reading.items() if a == area)
+        return self.reading.get((area, colour), 0)
+
+    def sensed(self, area: str) -> bool:
+        return self.reading is not None and any(a == area for a, _ in self.reading)
 
 
 @dataclass(frozen=True)

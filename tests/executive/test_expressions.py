@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import pytest
 
-from pgswarm.executive.expressions import ExpressionError, Vocabulary, compile_expr, parse_expr
+from pgswarm.executive.expressions import (
+    ExpressionError,
+    FixedContext,
+    Vocabulary,
+    compile_expr,
+    parse_expr,
+)
 
 VOCAB = Vocabulary(
     actions={"fill-a": (("r", "g"),), "noop": ()},
@@ -14,27 +20,8 @@ VOCAB = Vocabulary(
 )
 
 
-class Ctx:
-    def __init__(self, counts=None, init=(), reading=None):
-        self.counts = counts or {}
-        self.atoms = set(init)
-        self.reading = reading
-
-    def count(self, action):
-        return self.counts.get(action, 0)
-
-    def init(self, atom):
-        return atom in self.atoms
-
-    def sensor(self, area, colour):
-        if self.reading is None:
-            return 0
-        if colour is None:
-            return sum(n for (a, _), n in self.reading.items() if a == area)
-        return self.reading.get((area, colour), 0)
-
-    def sensed(self, area):
-        return self.reading is not None and any(a == area for a, _ in self.reading)
+def Ctx(counts=None, init=(), reading=None) -> FixedContext:  # noqa: N802
+    return FixedContext(counts or {}, frozenset(init), reading)
 
 
 def ev(text, ctx=None, **binding):

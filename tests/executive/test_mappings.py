@@ -9,6 +9,7 @@ import pytest
 
 from pgswarm.behaviors import Collect, register_behavior
 from pgswarm.errors import ConfigError
+from pgswarm.executive.expressions import FixedContext
 from pgswarm.executive.mappings import Mappings, SwarmProgram
 from pgswarm.planning import Action, Atom, load_problem
 from pgswarm.scenario import load_scenario
@@ -54,30 +55,11 @@ def test_parameters_are_substituted_and_translated(brick):
     assert ga.key == "(empty-area2 yellow-brick)"
 
 
-class _Ctx:
-    def __init__(self, counts=None, init=(), sensor=None):
-        self.counts = counts or {}
-        self.init_atoms = set(init)
-        self.reading = sensor
-
-    def count(self, action):
-        return self.counts.get(action, 0)
-
-    def init(self, atom):
-        return atom in self.init_atoms
-
-    def sensor(self, area, colour):
-        if self.reading is None:
-            return 0
-        if colour is None:
-            return sum(n for (a, _), n in self.reading.items() if a == area)
-        return self.reading.get((area, colour), 0)
-
-    def sensed(self, area):
-        return self.reading is not None and any(a == area for a, _ in self.reading)
+def _Ctx(counts=None, init=(), sensor=None) -> FixedContext:  # noqa: N802
+    return FixedContext(counts or {}, frozenset(init), sensor)
 
 
-def _value(m: Mappings, atom: str, ctx: _Ctx) -> bool:
+def _value(m: Mappings, atom: str, ctx: FixedContext) -> bool:
     by_key = {p.key: p for p in m.ground_predicates()}
     return bool(by_key[atom].value.fn(ctx))
 
