@@ -247,7 +247,8 @@ class TwinWorld:
         self._broadcast()
 
     def set_brick(self, handle: int, x: float, y: float, yaw: float = 0.0) -> None:
-        """Put brick ``handle`` at rest on the floor at (x, y) [m], long axis at yaw [rad]."""
+        """Put brick ``handle`` at rest on the floor at (x, y) [m], its body turned by ``yaw``
+        [rad] (the long side is the body's y axis: yaw 0 lays it along the world's y)."""
         name = self._brick_names[handle]
         b = self.scene.brick(name)
         qpos = self.scene.data.qpos

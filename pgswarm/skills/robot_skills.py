@@ -15,7 +15,10 @@ Skills, one control period per call:
   camera's horizontal field of view, not held (centre below ``floor_z_max``).
 - :meth:`pick`: halt, then :class:`~pgswarm.grasp.Pick` with :class:`SideApproach` (the base
   squares up so the fingers close across the brick's short side, the stable grasp; other seen
-  bricks are obstacles). Physics grasp: the brick is held by friction only. While a brick is
+  bricks are obstacles). A brick in a target row is picked like a place in reverse: the base
+  docks square to the row (facing the wall, the brick dead ahead of the waist), grasps from
+  there and backs off before turning; driving round a brick against the wall would sweep the
+  arm into it. Physics grasp: the brick is held by friction only. While a brick is
   held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
 - :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
   descent but a new brick is now seen in the row, the brick was delivered into the area (off
@@ -525,6 +528,17 @@ class RobotSkills:
 
     def _pick_program(self, handle: int) -> Generator[None, None, bool]:
         yield from self._settle()
+        seen = next((o for o in self.bricks.observe() if o.handle == handle), None)
+        row = None if seen is None else self._area_of(seen.x, seen.y)
+        if row is not None and seen is not None:
+            # A brick in a row: dock square to the row (as for a place), so the arm reaches
+            # straight in from the field side and never sweeps toward the wall or along the
+            # row; the pick then grasps from where the base stands.
+            goal = self._dock_pose(self.layout.areas[row], np.array([seen.x, seen.y]))
+            if not (yield from self._dock(goal)):
+                self._note("pick_failed", f"{seen.colour} #{handle}: could not dock at {row}")
+                return False
+            yield from self._settle()
 
         def estimate() -> BrickEstimate | None:
             return self.bricks.estimate(handle)
@@ -537,7 +551,7 @@ class RobotSkills:
                     out.append((ob.local.x, ob.local.y))
             return out
 
-        approach = SideApproach(
+        approach = None if row is not None else SideApproach(
             self.robot,
             self.kin,
             estimate,
@@ -557,11 +571,14 @@ class RobotSkills:
             self._note(
                 "picked",
                 f"{colour} #{handle} in {pick.attempts_used} attempt(s), width "
-                f"{(pick.width or 0) * 1e3:.1f} mm, approached {approach.moved}",
+                f"{(pick.width or 0) * 1e3:.1f} mm, "
+                + (f"from {row}" if approach is None else f"approached {approach.moved}"),
             )
         else:
             self._note("pick_failed", f"{colour} #{handle}: {pick.failure}: {pick.detail}")
             yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
+        if row is not None:
+            yield from self._back_off()  # clear of the row before turning round
         return ok
 
     def _dock_pose(self, area: Area, slot_xy: np.ndarray) -> tuple[float, float, float]:

@@ -185,6 +185,30 @@ def test_one_robot_collects_four_red_bricks_into_area1(layout) -> None:
     assert world.area_counts()[("area1", "red")] == 4
 
 
+def test_one_robot_empties_area1_back_into_the_field(layout) -> None:
+    """The empty-area behaviour in physics: collect(red, area1, field) from a full row against
+    the wall (bricks lying as a place leaves them, long side toward the wall)."""
+    world = TwinWorld(layout, robots=1, seed=1)
+    red = world.brick_handles("red")
+    for handle, (x, y) in zip(red, layout.areas["area1"].slots(), strict=True):
+        world.set_brick(handle, float(x), float(y), 0.0)
+    assert world.area_counts()[("area1", "red")] == 4
+    skills = world.robot("r0")
+    collect = Collect(skills, "red", "area1", "field", np.random.default_rng(1))
+    removed = 0
+    while world.time < 300.0 and removed < 4:
+        if collect.tick() is Status.SUCCESS:
+            removed += 1
+        world.step()
+    assert removed == 4, skills.log
+    assert world.area_counts()[("area1", "red")] == 0
+    for handle in red:
+        xy = world.scene.brick_pose(world._brick_names[handle])[:2]
+        assert bool(layout.field.contains(xy)), (handle, xy)
+    assert [e for _, e, _ in skills.log].count("picked") == 4
+    assert not world.scene.warnings()
+
+
 @pytest.mark.slow
 def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     layout = load_scenario("brick_layering").layout("large")
