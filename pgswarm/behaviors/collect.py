@@ -16,14 +16,19 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
 - Source ``field`` means any brick on the floor: bricks only reach the floor inside the field
   (a robot drives into the field before putting one down), so nothing can be lost.
 - The robot remembers which slots it has seen occupied; a slot out of view counts as free until
-  seen. It targets the nearest slot believed free; after ``DELIVER_PATIENCE`` ticks without
+  seen. It targets the nearest slot believed free; after ``DELIVER_PATIENCE`` seconds without
   arriving (crowding) it marks that slot as blocked for a while and tries another. When it
   believes every slot full it waits ``WAIT_OFFSET`` in front of the area, holding the brick,
   looking again, until the executive stops it (the completion tokens reach it).
-- A robot that sees no brick of its item at the source for ``SEEK_PATIENCE`` ticks goes to
-  the destination and waits in front of it for ``VISIT_TICKS`` before seeking again: the job may be
+- A robot that sees no brick of its item at the source for ``SEEK_PATIENCE`` seconds goes to
+  the destination and waits in front of it for ``VISIT_TIME`` before seeking again: the job may be
   done, and the robots that know it (their success tokens) are near the destination. Without
   this, robots hunting for bricks that no longer exist never meet the ones that finished.
+- A brick the robot failed to pick (crowded by others, out of reach of every clear approach)
+  is passed over for ``BLOCKED_TIME`` while others are seen: it is remembered by position
+  (within ``SHUN_RADIUS``), since a detection id need not survive leaving the view.
+- Durations are in seconds and counted in ticks of the skills' control period (``Skills.dt``),
+  so the flat world (0.2 s) and the twin (0.05 s) wait equally long.
 - :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
   every slot of its destination area occupied (its belief, updated while delivering and while
   waiting in front of the area in VISIT; from the second VISIT on, the robot moves on to slots
@@ -52,23 +57,30 @@ from pgswarm.scenario import BRICK_COLORS
 
 __all__ = ["Collect", "Phase"]
 
-LOOK_EVERY_SEEK = 2
-"""While seeking, run the brick detector every this many ticks (1.7 Hz at the flat dt)."""
-LOOK_EVERY = 5
-"""While approaching a brick or a slot, re-check what the camera sees every this many ticks."""
-DELIVER_PATIENCE = 200
-"""Ticks of driving toward one slot before trying another (crowding at the rows)."""
-APPROACH_PATIENCE = 150
-"""Ticks of driving toward one seen brick before giving up on it."""
-BLOCKED_TICKS = 300
-SEEK_PATIENCE = 400
-"""Ticks of seeking without seeing any brick of the item before the robot goes to look."""
-VISIT_TICKS = 150
-"""Ticks a robot that found nothing spends at the destination (see the module doc)."""
+LOOK_EVERY_SEEK = 0.4
+"""While seeking, run the brick detector every this many seconds."""
+LOOK_EVERY = 1.0
+"""While approaching a brick or a slot, re-check what the camera sees every this many seconds."""
+DELIVER_PATIENCE = 40.0
+"""Seconds of driving toward one slot before trying another (crowding at the rows)."""
+APPROACH_PATIENCE = 30.0
+"""Seconds of driving toward one seen brick before giving up on it."""
+BLOCKED_TIME = 60.0
+"""How long a slot given up on, or a brick that could not be picked, is avoided [s]."""
+SEEK_PATIENCE = 80.0
+"""Seconds of seeking without seeing any brick of the item before the robot goes to look."""
+VISIT_TIME = 30.0
+"""Seconds a robot that found nothing spends at the destination (see the module doc)."""
 WAIT_OFFSET = 1.0
 """Robots that wait at an area (nothing to do, or it looks full) stand this far in front of it,
 toward the field [m], so that they do not block the robots delivering there."""
-"""How long a slot given up on is avoided [ticks]."""
+SHUN_RADIUS = 0.05
+"""A seen brick within this of one that could not be picked counts as that brick [m]."""
+
+
+def _ticks(seconds: float, dt: float) -> int:
+    """A duration [s] as a whole number of control periods of dt [s] (at least 1)."""
+    return max(1, round(seconds / dt))
 
 
 class Phase(Enum):
@@ -115,6 +127,15 @@ class Collect:
                 f"collect: source and destination are both '{source}'", key="destination"
             )
         self.skills = skills
+        dt = skills.dt
+        self._look_seek = _ticks(LOOK_EVERY_SEEK, dt)
+        self._look = _ticks(LOOK_EVERY, dt)
+        self._deliver_patience = _ticks(DELIVER_PATIENCE, dt)
+        self._approach_patience = _ticks(APPROACH_PATIENCE, dt)
+        self._blocked_ticks = _ticks(BLOCKED_TIME, dt)
+        self._seek_patience = _ticks(SEEK_PATIENCE, dt)
+        self._visit_ticks = _ticks(VISIT_TIME, dt)
+        self._shunned: list[tuple[float, float, int]] = []  # (x, y [m], until tick)
         self.item = item
         self.source = source
         self.destination = destination
@@ -209,15 +230,17 @@ class Collect:
             self._discard_point = None
             self._go(Phase.DISCARD)
             return self._discard()
-        if self._since == 1 or self._since % LOOK_EVERY_SEEK == 0:
+        if self._since == 1 or self._since % self._look_seek == 0:
             seen_any = s.visible_bricks(self.item)
             if seen_any:
                 self._last_seen = self._clock
-            elif self._clock - self._last_seen > SEEK_PATIENCE:
-                self._last_seen = self._clock + VISIT_TICKS
+            elif self._clock - self._last_seen > self._seek_patience:
+                self._last_seen = self._clock + self._visit_ticks
                 self._go(Phase.VISIT)
                 return self._visit()
             for seen in seen_any:
+                if self._is_shunned(seen.x, seen.y):
+                    continue
                 if seen.area == (None if self.source == FIELD else self.source):
                     self._handle = seen.handle
                     self._target = (seen.x, seen.y)
@@ -231,13 +254,16 @@ class Collect:
             else:
                 if self._entry is None:
                     self._entry = self._field_point()
-                s.drive_to(*self._entry, tolerance=0.3)
+                # Reaching the entry point leaves the robot inside the field (the point lies
+                # >= 0.25 m in, or a quarter of the field); should it not, take another.
+                if s.drive_to(*self._entry, tolerance=0.1) is Status.SUCCESS:
+                    self._entry = None
         else:
             s.wander(self.source)
         return Status.RUNNING
 
     def _visit(self) -> Status:
-        if self._since > VISIT_TICKS or self.skills.holding() is not None:
+        if self._since > self._visit_ticks or self.skills.holding() is not None:
             self._go(Phase.SEEK)
             return self._seek()
         if self._since == 1:
@@ -245,7 +271,7 @@ class Collect:
             self._wait_at = self._visit_point()
         if self.skills.drive_to(*self._wait_at, tolerance=0.3) is Status.SUCCESS:
             self.skills.halt()
-            if self._slots and self._since % LOOK_EVERY == 0:
+            if self._slots and self._since % self._look == 0:
                 # In front of the destination: look at its slots (is the job done?), then move
                 # on to slots not seen yet, so that one robot's view covers the whole row.
                 self._look_at_slots()
@@ -291,14 +317,14 @@ class Collect:
 
     def _approach(self) -> Status:
         s = self.skills
-        if self._since % LOOK_EVERY == 0 and not any(
+        if self._since % self._look == 0 and not any(
             b.handle == self._handle for b in s.visible_bricks(self.item)
         ):
             x, y, _ = s.pose()
             if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
                 self._go(Phase.SEEK)  # gone (taken by another robot) or out of view: look again
                 return Status.RUNNING
-        if self._since > APPROACH_PATIENCE:
+        if self._since > self._approach_patience:
             self._go(Phase.SEEK)
             return Status.RUNNING
         if s.drive_to(*self._target, tolerance=0.8 * s.reach) is Status.SUCCESS:
@@ -312,6 +338,9 @@ class Collect:
             return Status.RUNNING
         if result is Status.SUCCESS:
             return self._start_delivery()
+        if self.skills.holding() is None:
+            # Could not take it (crowded, out of reach, slipped): pass it over for a while.
+            self._shunned.append((*self._target, self._clock + self._blocked_ticks))
         self._go(Phase.SEEK)  # the brick is gone or the grasp slipped: look again
         return Status.RUNNING
 
@@ -329,21 +358,21 @@ class Collect:
             if s.drive_to(*self._target, tolerance=0.2) is Status.SUCCESS:
                 self._go(Phase.PLACE)
                 return self._place()
-            if self._since > DELIVER_PATIENCE:
+            if self._since > self._deliver_patience:
                 self._target = self._field_point()
                 self._since = 0
             return Status.RUNNING
         if self._slot < 0:
             # Every slot believed full: wait in front of the area (out of the way), looking again.
-            if self._since % VISIT_TICKS == 1:
+            if self._since % self._visit_ticks == 1:
                 self._wait_at = self._waiting_point()
             if s.drive_to(*self._wait_at, tolerance=0.3) is Status.SUCCESS:
                 s.halt()
-            if self._since % LOOK_EVERY == 0:
+            if self._since % self._look == 0:
                 self._look_at_slots()
                 self._choose_slot()
             return Status.RUNNING
-        if self._since % LOOK_EVERY == 0:
+        if self._since % self._look == 0:
             x, y, _ = s.pose()
             tx, ty = self._target
             if (tx - x) ** 2 + (ty - y) ** 2 < 4.0:
@@ -351,8 +380,8 @@ class Collect:
                 if self._belief[self._slot] == SLOT_OCCUPIED:
                     self._choose_slot()
                     return Status.RUNNING
-        if self._since > DELIVER_PATIENCE:
-            self._blocked_until[self._slot] = self._clock + BLOCKED_TICKS
+        if self._since > self._deliver_patience:
+            self._blocked_until[self._slot] = self._clock + self._blocked_ticks
             self._choose_slot(randomise=True)
             return Status.RUNNING
         if s.drive_to(*self._target, tolerance=0.9 * s.reach) is Status.SUCCESS:
@@ -377,7 +406,7 @@ class Collect:
         if self.destination != FIELD:
             self._look_at_slots()
             if self._belief[self._slot] != SLOT_OCCUPIED:
-                self._blocked_until[self._slot] = self._clock + BLOCKED_TICKS
+                self._blocked_until[self._slot] = self._clock + self._blocked_ticks
         if s.holding() is None:  # the brick was lost while placing: fetch another
             self._go(Phase.SEEK)
             return Status.RUNNING
@@ -394,12 +423,18 @@ class Collect:
             if s.put_down() is Status.SUCCESS:
                 self._discard_point = None
                 self._go(Phase.SEEK)
-        elif self._since > DELIVER_PATIENCE:
+        elif self._since > self._deliver_patience:
             self._discard_point = None
             self._since = 0
         return Status.RUNNING
 
     # --------------------------------------------------------------- helpers
+
+    def _is_shunned(self, x: float, y: float) -> bool:
+        """Whether (x, y) [m] is a brick recently failed to pick (expired entries dropped)."""
+        self._shunned = [e for e in self._shunned if e[2] > self._clock]
+        r2 = SHUN_RADIUS**2
+        return any((x - sx) ** 2 + (y - sy) ** 2 <= r2 for sx, sy, _ in self._shunned)
 
     def _in_field(self, x: float, y: float) -> bool:
         lo, hi = self._field_lo, self._field_hi

@@ -69,6 +69,11 @@ class Skills(Protocol):
         """Arm reach from the robot's centre [m]: pick and place targets must lie within it."""
         ...
 
+    @property
+    def dt(self) -> float:
+        """Control period [s]: the time between two calls of a behaviour's tick."""
+        ...
+
     def pose(self) -> tuple[float, float, float]:
         """The robot's own pose estimate (x [m], y [m], heading [rad])."""
         ...

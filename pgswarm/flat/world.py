@@ -767,6 +767,11 @@ class FlatRobot:
         """Arm reach from the robot's centre [m]."""
         return self._world.config.reach
 
+    @property
+    def dt(self) -> float:
+        """Control period [s]: one world tick."""
+        return self._world.config.dt
+
     def pose(self) -> tuple[float, float, float]:
         """Pose (x [m], y [m], heading [rad]); exact in the flat world."""
         x, y = self._world._pos_list[self._row]

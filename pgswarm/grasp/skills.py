@@ -414,7 +414,8 @@ class Approach(ArmSkill):
     every square pose's straight path passes too near an obstacle, it drives straight toward
     the brick into reach instead (a skewed grasp), or, already in reach, stays. Succeeds when
     the base is there; the pick then re-estimates the brick. Fails as ``ik_failed`` when no
-    clear pose brings the brick into reach.
+    clear pose brings the brick into reach, or when ``rounds`` rounds end with the brick more
+    than 1 cm outside ``reach_range``.
 
     Args:
         estimate: brick pose estimate in the robot frame (None: fails as ``missed``).
@@ -513,6 +514,17 @@ class Approach(ArmSkill):
                 return
             self.moved = True
             yield from self._drive(goal)
+        est = self.estimate()
+        if est is None:
+            raise _SkillError("missed", "no brick estimate")
+        r = math.hypot(est.x - ARM_BASE[0], est.y - ARM_BASE[1])
+        if not self.reach_range[0] - 0.01 <= r <= self.reach_range[1] + 0.01:
+            raise _SkillError(
+                "ik_failed",
+                f"after {self.rounds} approach rounds the brick is {r * 1e3:.0f} mm from the "
+                f"waist, outside {self.reach_range[0] * 1e3:.0f}-{self.reach_range[1] * 1e3:.0f}"
+                " mm (other bricks block every clear approach)",
+            )
 
     def _drive(self, goal: tuple[float, float, float]) -> Iterator[None]:
         """Turn toward the goal point (or away from it, to reverse), drive, turn to its heading,

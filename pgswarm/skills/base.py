@@ -91,20 +91,29 @@ def _box_vector(p: np.ndarray, box: Box) -> tuple[np.ndarray, float]:
     return d, float(math.hypot(d[0], d[1]))
 
 
-def _outside(goal: np.ndarray, p: np.ndarray, boxes: Sequence[Box], clearance: float) -> np.ndarray:
-    """``goal`` (2,) [m] moved out of every box grown by ``clearance`` [m], to the grown box's
-    edge on the side where the robot at ``p`` (2,) [m] is (a goal on a filled row becomes the
-    nearest point in front of it)."""
+def _outside(
+    goal: np.ndarray, boxes: Sequence[Box], clearance: float, inner: np.ndarray
+) -> np.ndarray:
+    """``goal`` (2,) [m] moved out of every box grown by ``clearance`` [m], to the nearest edge
+    of the grown box that lies within ``inner`` (2,) [m] (the half extents the footprint's
+    centre can reach): a goal on a filled row becomes the point in front of it, never one
+    beside it out of reach or behind it against the wall."""
     g = goal.copy()
     for box in boxes:
         lo = np.array([box[0], box[1]]) - clearance
         hi = np.array([box[2], box[3]]) + clearance
         if not (lo[0] < g[0] < hi[0] and lo[1] < g[1] < hi[1]):
             continue
-        # Side of the box the robot is on: the axis where it lies farthest outside.
-        out = np.maximum(lo - p, p - hi)
-        k = int(np.argmax(out))
-        g[k] = lo[k] if p[k] < (lo[k] + hi[k]) / 2 else hi[k]
+        best: tuple[float, int, float] | None = None
+        for k in range(2):
+            for edge in (lo[k], hi[k]):
+                if abs(edge) > inner[k]:
+                    continue  # that side of the box is against a wall
+                d = abs(edge - g[k])
+                if best is None or d < best[0]:
+                    best = (d, k, float(edge))
+        if best is not None:
+            g[best[1]] = best[2]
     return g
 
 
@@ -127,6 +136,9 @@ class LocalPlanner:
         self.half = (float(arena[0]) / 2, float(arena[1]) / 2)
         self.rng = rng
         self.backoffs = 0
+        self.wall_margin = 0.0
+        """Extra clearance kept from the walls only [m]: something the robot carries sticks out
+        of its footprint above the floor (rows and bricks lie below it; walls do not)."""
         self._goal: tuple[float, float] | None = None
         self._best = math.inf
         self._since_progress = 0.0
@@ -144,8 +156,9 @@ class LocalPlanner:
         self._detour = 0.0
 
     def _walls(self, p: np.ndarray) -> list[tuple[np.ndarray, float]]:
-        """(unit normal into the arena, gap [m]) of each wall."""
-        r = self.config.radius
+        """(unit normal into the arena, gap [m]) of each wall, for the footprint grown by
+        ``wall_margin``."""
+        r = self.config.radius + self.wall_margin
         hx, hy = self.half
         return [
             (np.array([1.0, 0.0]), p[0] + hx - r),
@@ -171,9 +184,11 @@ class LocalPlanner:
         cfg = self.config
         p = np.array(pose[:2], float)
         heading = float(pose[2])
-        inner = np.array(self.half) - cfg.radius - 0.03  # goals beyond a wall: its foot
+        inner = (
+            np.array(self.half) - cfg.radius - self.wall_margin - 0.03
+        )  # beyond a wall: its foot
         g = np.clip(np.asarray(goal, float), -inner, inner)
-        g = _outside(g, p, boxes, cfg.radius + 0.03)
+        g = _outside(g, boxes, cfg.radius + 0.03, inner)
         if self._goal is None or math.hypot(g[0] - self._goal[0], g[1] - self._goal[1]) > 0.05:
             self._goal = (float(g[0]), float(g[1]))
             self._best = math.inf

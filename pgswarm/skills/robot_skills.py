@@ -162,8 +162,9 @@ class SideApproach(Approach):
     ``side='short'`` (the default of RobotSkills): fingers across the 31.8 mm side, the stable
     grasp; the brick is held and placed with its long axis along the arm. ``side='long'``: across
     the 63.6 mm side, long axis across the arm, i.e. along a target row when the robot docks
-    facing the wall. Of the four square headings only the two giving that side are tried; if
-    neither is clear (the brick is too near to drive round), it drives first to a waypoint 25 cm
+    facing the wall. Of the four square headings only the two giving that side are tried, then
+    those headings turned by 10 and 20 deg (a skewed grasp; one already in reach within 20 deg
+    is taken as it is); if none is clear (the brick is too near to drive round), it drives first to a waypoint 25 cm
     farther out on one of those headings' lines (the next round drives straight in), or, when
     even that path is blocked and the brick is within 35 cm, backs off 15 cm straight (if no
     brick lies behind) so that the next round can; failing that, the parent's choice stands.
@@ -189,28 +190,36 @@ class SideApproach(Approach):
         in_reach &= abs(bearing) <= math.radians(60)
         long_side = self.side == "long"
         right_side = grasp_width(est) == BRICK_SIZE[1 if long_side else 0]
-        if grasp_skew(est) <= self.max_skew and in_reach and right_side:
+        skew = grasp_skew(est)
+        if skew <= self.max_skew and in_reach and right_side:
             return None
         best: tuple[float, tuple[float, float, float]] | None = None
         offset = math.pi / 2 if long_side else 0.0
-        for heading in (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi)):
-            for reach in (self.reach, self.reach - 0.02, self.reach + 0.02):
-                back = reach + ARM_BASE[0]
-                gx, gy = est.x - back * math.cos(heading), est.y - back * math.sin(heading)
-                path = ((0.0, 0.0), (gx, gy))
-                if _segment_distance((est.x, est.y), *path) < self.footprint:
-                    continue
-                if any(
-                    _segment_distance(p, *path) - self.footprint
-                    < min(self.clearance, math.hypot(*p) - self.footprint - 0.002)
-                    for p in obstacles
-                ):
-                    continue
-                cost = abs(_wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy)
-                if best is None or cost < best[0]:
-                    best = (cost, (gx, gy, heading))
-        if best is not None:
-            return best[1]
+        square = (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi))
+        skewed = [_wrap(h + d) for h in square for d in _SKEW_STEPS]
+        # Square headings first; when other bricks block every square pose, a skewed one
+        # (grasps up to ~30 deg off square still hold, see pgswarm.grasp.skills).
+        for tier, headings in enumerate((square, skewed)):
+            if tier == 1 and in_reach and right_side and skew <= max(_SKEW_STEPS):
+                return None  # no clear square pose, and this skew is as good as a detour gets
+            for heading in headings:
+                for reach in (self.reach, self.reach - 0.02, self.reach + 0.02):
+                    back = reach + ARM_BASE[0]
+                    gx, gy = est.x - back * math.cos(heading), est.y - back * math.sin(heading)
+                    path = ((0.0, 0.0), (gx, gy))
+                    if _segment_distance((est.x, est.y), *path) < self.footprint:
+                        continue
+                    if any(
+                        _segment_distance(p, *path) - self.footprint
+                        < min(self.clearance, math.hypot(*p) - self.footprint - 0.002)
+                        for p in obstacles
+                    ):
+                        continue
+                    cost = abs(_wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy)
+                    if best is None or cost < best[0]:
+                        best = (cost, (gx, gy, heading))
+            if best is not None:
+                return best[1]
         # Too near to drive straight round the brick: a waypoint farther out on the wanted
         # heading's line first (the next round then drives straight in).
         for heading in (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi)):
@@ -230,6 +239,10 @@ class SideApproach(Approach):
         if near and not any(p[0] < 0 and math.hypot(*p) < 0.4 for p in obstacles):
             return (-0.15, 0.0, 0.0)  # back off straight; the next round has room to go round
         return super().goal(est, obstacles)
+
+
+_SKEW_STEPS = tuple(math.radians(d) for d in (-10.0, 10.0, -20.0, 20.0))
+"""Heading offsets off square tried when no square approach pose is clear [rad]."""
 
 
 def _wrap(angle: float) -> float:
@@ -487,6 +500,12 @@ class RobotSkills:
         return out
 
     def _steer(self, pose: tuple[float, float, float], goal: tuple[float, float]) -> None:
+        # A carried brick sticks out of the footprint at the height of the walls: keep it clear
+        # of them, so that the robot can still turn in place wherever it stops.
+        carried = math.hypot(*self.grasp.carry[:2]) + BRICK_SIZE[1] / 2 + 0.01
+        self.planner.wall_margin = (
+            max(0.0, carried - self.drive.radius) if self._held is not None else 0.0
+        )
         v, w = self.planner.command(
             pose, goal, self.neighbours.positions(self.robot.time()), self._boxes(), self.dt
         )
@@ -551,16 +570,20 @@ class RobotSkills:
                     out.append((ob.local.x, ob.local.y))
             return out
 
-        approach = None if row is not None else SideApproach(
-            self.robot,
-            self.kin,
-            estimate,
-            self.grasp,
-            self.dt,
-            obstacles=obstacles,
-            max_skew=self.config.max_skew,
-            side="long" if self.config.long_side_grasp else "short",
-            rounds=4,
+        approach = (
+            None
+            if row is not None
+            else SideApproach(
+                self.robot,
+                self.kin,
+                estimate,
+                self.grasp,
+                self.dt,
+                obstacles=obstacles,
+                max_skew=self.config.max_skew,
+                side="long" if self.config.long_side_grasp else "short",
+                rounds=4,
+            )
         )
         pick = Pick(self.robot, self.kin, estimate, self.grasp, self.dt, approach=approach)
         ok = yield from self._run_skill(pick)

@@ -121,6 +121,60 @@ def test_a_held_brick_of_the_item_colour_is_delivered_directly() -> None:
     assert world.area_counts()[("area1", "red")] == 1
 
 
+class _Butterfingers:
+    """A flat robot whose picks of one brick always fail (crowded, say), else unchanged."""
+
+    def __init__(self, robot: object, bad: int):
+        self._robot = robot
+        self.bad = bad
+        self.tries: list[int] = []
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._robot, name)
+
+    def pick(self, handle: int) -> Status:
+        if handle == self.bad:
+            self.tries.append(handle)
+            return Status.FAILURE
+        return self._robot.pick(handle)  # type: ignore[attr-defined]
+
+
+def test_a_brick_that_cannot_be_picked_is_passed_over_for_another() -> None:
+    world = FlatWorld(tiny_layout(red=2, green=0), seed=5)
+    robot = world.add_agent("a", (0.0, -0.5))
+    world.set_brick(0, 0.15, -0.5)  # the nearest, and it cannot be picked
+    world.set_brick(1, 1.0, -0.7)
+    clumsy = _Butterfingers(robot, bad=0)
+    b = Collect(clumsy, "red", "field", "area1", np.random.default_rng(0))  # type: ignore[arg-type]
+    run_until(world, [b], 1, 2000)
+    assert world.area_counts()[("area1", "red")] == 1
+    assert clumsy.tries == [0]  # tried once, then the other brick was fetched
+
+
+class _FixedDraws:
+    """A Generator stand-in whose draws are fixed: random() gives 0.5 (pairs: 0.5, 1.0)."""
+
+    def random(self, size: int | None = None) -> object:
+        return np.array([0.5, 1.0]) if size == 2 else 0.5
+
+    def integers(self, n: int) -> int:
+        return 0
+
+
+def test_a_robot_just_outside_the_field_enters_it_to_seek() -> None:
+    """The entry point lies 0.25 m inside the field edge and the robot 6 cm outside it: it
+    must not stop within a loose tolerance of the point while still outside the field."""
+    layout = tiny_layout(red=0, green=1)
+    world = FlatWorld(layout, seed=6)
+    robot = world.add_agent("a", (0.0, 0.11))
+    b = Collect(robot, "red", "field", "area1", _FixedDraws())  # type: ignore[arg-type]
+    for _ in range(100):
+        b.tick()
+        world.step()
+    x, y, _ = robot.pose()
+    assert bool(layout.field.contains(np.array([x, y]))), (x, y)
+
+
 def test_bad_parameters_name_the_key_and_the_choices() -> None:
     world = FlatWorld(tiny_layout(), seed=0)
     robot = world.add_agent("a")

@@ -183,3 +183,32 @@ def test_wander_stays_in_its_region_and_moves_about() -> None:
     xs_arr = np.array(xs)
     assert len(waypoints) >= 5
     assert np.ptp(xs_arr[:, 0]) > 0.8  # it covers the region, not a corner
+
+
+def test_a_goal_in_a_row_seen_from_beside_it_becomes_the_point_in_front() -> None:
+    """A robot beside a filled row against the north wall, sent to a slot in it, ends in front
+    of the slot (within arm's reach), not beside the row nor behind it at the wall."""
+    box = (-0.2, 0.89, 0.2, 1.02)  # area1 grown by the row margin, touching the wall at y = 1
+    slot = (0.05, 0.955)
+    pose = np.array([0.45, 0.6, math.pi / 2])
+    planner = LocalPlanner(ARENA, np.random.default_rng(0))
+    ramp = _Ramp()
+    for _ in range(int(30 / DT)):
+        v, w = planner.command(tuple(pose), slot, [], [box], DT)
+        pose = _move(pose, *ramp(v, w))
+    assert math.hypot(pose[0] - slot[0], pose[1] - slot[1]) < 0.33, pose
+    assert pose[1] < box[1] - R
+
+
+def test_wall_margin_keeps_a_carried_load_off_the_walls() -> None:
+    """With wall_margin m the footprint's centre stays radius + m from the walls (a carried
+    brick sticks out above the floor), while a box still only needs the radius."""
+    planner = LocalPlanner(ARENA, np.random.default_rng(0))
+    planner.wall_margin = 0.07
+    pose = np.array([0.5, 0.0, 0.0])
+    ramp = _Ramp()
+    for _ in range(int(15 / DT)):
+        v, w = planner.command(tuple(pose), (2.0, 0.0), [], [], DT)
+        pose = _move(pose, *ramp(v, w))
+        assert pose[0] + R + 0.07 < ARENA[0] / 2
+    assert pose[0] > 0.8

@@ -58,3 +58,23 @@ def test_a_waypoint_first_when_the_brick_is_too_near_to_drive_round() -> None:
     gx, gy, _ = goal
     t = np.clip((near.x * gx + near.y * gy) / (gx * gx + gy * gy), 0.0, 1.0)
     assert math.hypot(near.x - t * gx, near.y - t * gy) >= 0.178 + 0.0356
+
+
+def test_side_approach_turns_off_square_when_bricks_block_every_square_pose() -> None:
+    """Bricks beside both square approach poses: a heading 10-20 deg off square is chosen
+    (grasps that skewed still hold), not a waypoint that leaves the brick out of reach."""
+    target = BrickEstimate(0.5, 0.0, 0.0096, 0.0)  # long axis along x: approach along x
+    blockers = [(0.41, -0.10), (0.60, 0.10), (0.85, 0.0)]
+    goal = _approach("short").goal(target, blockers)
+    assert goal is not None
+    seen = _after(goal, target)
+    off = abs(math.degrees(goal[2])) % 180
+    assert 5 <= min(off, 180 - off) <= 25
+    r = math.hypot(seen.x - ARM_BASE[0], seen.y - ARM_BASE[1])
+    assert 0.12 <= r <= 0.19
+
+
+def test_a_brick_in_reach_with_a_blocked_square_pose_is_grasped_where_it_lies() -> None:
+    skewed = BrickEstimate(ARM_BASE[0] + 0.15, 0.0, 0.0096, math.radians(15))
+    blockers = [(0.05, -0.2), (0.05, 0.2)]  # touching the footprint on both sides
+    assert _approach("short").goal(skewed, blockers) is None
