@@ -8,8 +8,10 @@ Two tasks on the paper's physical layout (16 bricks, oracle perception, physics 
   leaves them (long side toward the wall); done when all 4 are back in the field.
 
 Each seed runs until done or ``--budget`` simulated seconds. Printed per task: runs finished,
-bricks moved in all, median / max simulated time of the finished runs, and every non-success
-event of the skills' log counted by kind (pick_failed, release_failed, ...). Wall times are
+bricks moved in all, median / max simulated time of the finished runs, every non-success
+event of the skills' log counted by kind (pick_failed, release_failed, ...), and how many of
+the 12 other bricks the robot pushed more than 5 cm (the base shoves bricks it drives into)
+and how many it shoved more than 15 cm out of the field (toward the rows). Wall times are
 this machine's and carry its load; nothing is asserted.
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/bench_collect.py --seeds 0-9 [--task fill empty]
@@ -46,6 +48,8 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
         source, destination = "area1", "field"
     else:
         source, destination = "field", "area1"
+    others = [h for h in world.brick_handles() if h not in red]
+    start = {h: world.scene.brick_pose(world._brick_names[h])[:2].copy() for h in others}
     skills = world.robot("r0")
     collect = Collect(skills, "red", source, destination, np.random.default_rng(seed))
     moved = 0
@@ -54,6 +58,10 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
         if collect.tick() is Status.SUCCESS:
             moved += 1
         world.step()
+    end = {h: world.scene.brick_pose(world._brick_names[h])[:2] for h in others}
+    pushed = sum(float(np.hypot(*(end[h] - start[h]))) > 0.05 for h in others)
+    grown = (layout.field.low - 0.15, layout.field.high + 0.15)
+    strayed = sum(not bool(np.all((grown[0] <= end[h]) & (end[h] <= grown[1]))) for h in others)
     events = Counter(e for _, e, _ in skills.log if e not in ("picked", "placed", "put_down"))
     return {
         "task": task,
@@ -63,6 +71,8 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
         "sim": world.time,
         "wall": time.perf_counter() - wall,
         "events": dict(events),
+        "pushed": pushed,
+        "strayed": strayed,
         "warnings": world.scene.warnings(),
     }
 
@@ -81,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", nargs="+", choices=TASKS, default=list(TASKS))
     parser.add_argument("--budget", type=float, default=300.0, help="simulated s per run")
     parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+
     args = parser.parse_args(argv)
     jobs = [(task, seed, args.budget) for task in args.task for seed in _seeds(args.seeds)]
     with Pool(args.jobs) as pool:
@@ -102,6 +113,12 @@ def main(argv: list[str] | None = None) -> int:
                 else ""
             )
             + f"wall s median {statistics.median(r['wall'] for r in rows):.1f}"
+        )
+        pushed = [r["pushed"] for r in rows]
+        strayed = [r["strayed"] for r in rows]
+        print(
+            f"  other bricks pushed > 5 cm: {sum(pushed)} in all, {max(pushed)} at most in a "
+            f"run; shoved > 15 cm out of the field: {sum(strayed)}, {max(strayed)} at most"
         )
         print(f"  events: {dict(sorted(events.items())) or 'none'}")
         unfinished = [(r["seed"], r["moved"]) for r in rows if r["moved"] < r["of"]]
