@@ -26,6 +26,12 @@ Events (``--events``; several may be given, comma-separated or repeated):
 
 A removed robot's agent is stopped first (its behaviour halts the robot), and its carried brick
 is put back in the field (as an operator would).
+
+Worlds: ``flat`` (the fast 2D world, ticks of 0.2 s) and ``twin`` (the MuJoCo twin: LoCoBots
+with physics grasping, ticks of the 50 ms control period, perception ``oracle``). Event ticks
+and delays count the world's ticks; the sensor's period (1 s) and a notification's patience
+(40 s) are times. The twin builds its robots once, so it refuses events that add agents
+(``churn``, ``agents+N``); removals park the robot off the arena.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -48,6 +54,11 @@ from pgswarm.errors import ConfigError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
 from pgswarm.flat import FlatWorld
 from pgswarm.scenario import BRICK_COLORS, Scenario, load_scenario
+
+if TYPE_CHECKING:  # the twin imports MuJoCo; only twin runs load it
+    from pgswarm.sim.twin_world import TwinWorld
+
+    World = FlatWorld | TwinWorld
 
 __all__ = [
     "EVENT_FORMS",
@@ -71,10 +82,12 @@ EVENT_FORMS = (
     "agents+N@tickT",
     "agents-N@tickT",
 )
-NOTIFY_PATIENCE = 200
-"""Ticks a due sensor notification waits for an agent in range before the run may end."""
-SENSOR_PERIOD = 5
-"""Once switched on, the external sensor reports fresh counts every this many ticks [ticks]."""
+NOTIFY_PATIENCE = 40.0
+"""How long a due sensor notification waits for an agent in range before the run may end [s]."""
+SENSOR_PERIOD = 1.0
+"""Once switched on, the external sensor reports fresh counts this often [s]."""
+PERCEPTION_LEVELS = ("oracle",)
+"""Perception levels a twin run offers (the flat world has no perception to choose)."""
 LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe")
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""
 
@@ -169,7 +182,8 @@ class RunOptions:
     """Everything that defines a run (with the scenario); recorded in the result.
 
     layout: None for 'large' in the flat world when the scenario has it (the paper's simulation
-    sizes), else the scenario's default; agents: None for the layout's robot count;
+    sizes), else (and in the twin) the scenario's default; perception: the twin's perception
+    level (one of PERCEPTION_LEVELS; ignored by the flat world); agents: None for the layout's robot count;
     bricks_per_area: None for the layout's sizes, else every area holds K and there are K bricks
     of each colour; max_ticks: give up after this many ticks; radio_range [m], radio_loss,
     radio_delay [ticks]: the simulated radio; p_switch_groups: None for the executive's default;
@@ -193,6 +207,7 @@ class RunOptions:
     p_switch_groups: float | None = None
     group_assignment: str = "random"
     sensor_window: int | None = 1
+    perception: str = "oracle"
 
 
 @dataclass
@@ -227,7 +242,7 @@ class RunResult:
     area_counts: dict[str, dict[str, int]]
     log: list[dict[str, Any]] = field(default_factory=list)
     world_goal: bool | None = None
-    world_state: FlatWorld | None = field(default=None, repr=False, compare=False)
+    world_state: World | None = field(default=None, repr=False, compare=False)
     """The world at the end of the run (for drawing); not part of the JSON."""
 
     def to_dict(self) -> dict[str, Any]:
@@ -345,8 +360,9 @@ def _step_done_fn(program: SwarmProgram, k: int) -> Callable[[Mapping[tuple[str,
 class _Swarm:
     """The run's agents, robots and ports; adds and removes them together."""
 
-    def __init__(self, world: FlatWorld, program: SwarmProgram, radio: Radio, opts: RunOptions):
+    def __init__(self, world: World, program: SwarmProgram, radio: Radio, opts: RunOptions):
         self.world = world
+        self.prefix = "a" if isinstance(world, FlatWorld) else "r"  # the twin's robot names
         self.program = program
         self.radio = radio
         self.opts = opts
@@ -359,7 +375,7 @@ class _Swarm:
     def add(self) -> str:
         index = self.next_index
         self.next_index += 1
-        agent_id = f"a{index}"
+        agent_id = f"{self.prefix}{index}"
         robot = self.world.add_agent(agent_id)
         seq = np.random.SeedSequence([self.opts.seed, 1, index])
         factory = _counting(make_factory(robot, int(seq.generate_state(1)[0])), self.sink)
@@ -399,15 +415,26 @@ def run(
     """
     if opts.world not in WORLDS:
         raise ConfigError(f"unknown world '{opts.world}'; worlds: {choices(WORLDS)}", key="--world")
-    if opts.world == "twin":
-        raise ConfigError(
-            "the MuJoCo twin backend is not available yet; use --world flat", key="--world"
-        )
     events = parse_events(opts.events)
+    twin = opts.world == "twin"
+    if twin:
+        adds = [e for e in events if isinstance(e, ChurnEvent | CountEvent) and _adds(e)]
+        if adds:
+            raise ConfigError(
+                "the twin builds its robots once and cannot add agents during a run (churn, "
+                "agents+N); use --world flat for those events",
+                key="--events",
+            )
+        if opts.perception not in PERCEPTION_LEVELS:
+            raise ConfigError(
+                f"unknown perception '{opts.perception}'; levels: {choices(PERCEPTION_LEVELS)}",
+                key="--perception",
+            )
     base = load_scenario(opts.scenario)
     layout_name = opts.layout
     if layout_name is None:
-        layout_name = "large" if "large" in base.layouts else base.default_layout
+        large = "large" in base.layouts and not twin
+        layout_name = "large" if large else base.default_layout
     base.layout(layout_name)  # validates the name
     scenario = prepare_scenario(base, layout_name, opts.bricks_per_area)
     layout = scenario.layout(layout_name)
@@ -424,7 +451,16 @@ def run(
             f"'{scenario.name}' has none",
             key="--events",
         )
-    world = FlatWorld(layout, seed=int(np.random.SeedSequence([opts.seed, 0]).generate_state(1)[0]))
+    world_seed = int(np.random.SeedSequence([opts.seed, 0]).generate_state(1)[0])
+    world: World
+    if twin:
+        from pgswarm.sim.twin_world import TwinWorld
+
+        world = TwinWorld(layout, robots=n_agents, seed=world_seed, perception=opts.perception)
+    else:
+        world = FlatWorld(layout, seed=world_seed)
+    sensor_period = max(1, round(SENSOR_PERIOD / world.dt))
+    notify_patience = max(1, round(NOTIFY_PATIENCE / world.dt))
     radio = Radio(opts.radio_range, opts.radio_loss, opts.radio_delay, seed=opts.seed)
     swarm = _Swarm(world, program, radio, opts)
     rng = np.random.default_rng(np.random.SeedSequence([opts.seed, 2]))
@@ -517,7 +553,7 @@ def run(
                     sensor_on = opts.sensor_window is None or (
                         p["notified"] is None or now < p["notified"] + opts.sensor_window
                     )
-            if sensor_on and now % SENSOR_PERIOD == 0:
+            if sensor_on and now % sensor_period == 0:
                 assert layout.sensor is not None
                 near = world.agents_near(layout.sensor.position, layout.sensor.range)
                 if near:
@@ -542,7 +578,9 @@ def run(
         radio.deliver(world.positions(), now)
         if progress is not None and now % 100 == 0:
             progress(now, len(swarm.sink), len(swarm.agents))
-        if all(a.done for a in swarm.agents.values()) and not _waiting(pending, now):
+        if all(a.done for a in swarm.agents.values()) and not _waiting(
+            pending, now, notify_patience
+        ):
             completed = True
             break
     ticks = now + 1
@@ -569,12 +607,18 @@ def run(
     return result
 
 
-def _waiting(pending: list[dict[str, Any]], now: int) -> bool:
-    """Whether a removal has yet to fire, or its notification is due and may still reach."""
+def _adds(event: ChurnEvent | CountEvent) -> bool:
+    """Whether the event may add agents."""
+    return isinstance(event, ChurnEvent) or event.delta > 0
+
+
+def _waiting(pending: list[dict[str, Any]], now: int, patience: int) -> bool:
+    """Whether a removal has yet to fire, or its notification is due and may still reach
+    (within ``patience`` ticks of becoming due)."""
     for p in pending:
         if p["fired"] is None:
             return True
-        if p["notified"] is None and now < p["fired"] + p["event"].delay + NOTIFY_PATIENCE:
+        if p["notified"] is None and now < p["fired"] + p["event"].delay + patience:
             return True
     return False
 
@@ -583,7 +627,7 @@ def _result(
     opts: RunOptions,
     scenario: Scenario,
     layout_name: str,
-    world: FlatWorld,
+    world: World,
     swarm: _Swarm,
     completed: bool,
     ticks: int,
@@ -610,12 +654,12 @@ def _result(
         scenario=scenario.name,
         layout=layout_name,
         world=opts.world,
-        fidelity="flat",
+        fidelity=_fidelity(world),
         seed=opts.seed,
         options=options,
         completed=completed,
         ticks=ticks,
-        dt=world.config.dt,
+        dt=world.dt,
         agents_initial=opts.agents if opts.agents is not None else world.layout.robots,
         agents_final=len(swarm.agents),
         deliveries_total=len(swarm.sink),
@@ -634,6 +678,13 @@ def _result(
         log=[e._asdict() for e in swarm.log.events if e.kind in LOGGED_KINDS],
         world_state=world,
     )
+
+
+def _fidelity(world: World) -> str:
+    """What a result records as its fidelity: 'flat', or the twin's perception and grasp."""
+    if isinstance(world, FlatWorld):
+        return "flat"
+    return f"twin (perception {world.perception}, grasp {world.grasp_level})"
 
 
 def default_json_path(result: RunResult) -> Path:

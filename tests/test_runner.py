@@ -221,8 +221,8 @@ def test_parse_events_errors(spec: str, message: str) -> None:
 
 
 def test_bad_options_are_config_errors() -> None:
-    with pytest.raises(ConfigError, match="twin backend is not available yet"):
-        run(RunOptions("brick_layering", world="twin"))
+    with pytest.raises(ConfigError, match="cannot add agents"):
+        run(RunOptions("brick_layering", world="twin", events=("agents+1@tick10",)))
     with pytest.raises(ConfigError, match="unknown world 'moon'"):
         run(RunOptions("brick_layering", world="moon"))
     with pytest.raises(ConfigError, match="no layout 'huge'"):
@@ -233,6 +233,30 @@ def test_bad_options_are_config_errors() -> None:
         run(RunOptions("brick_layering", layout="physical", events=("remove-red@step5",)))
     with pytest.raises(ConfigError, match="at least one agent"):
         run(RunOptions("brick_layering", layout="physical", agents=0))
+
+
+def test_twin_run_completes_brick_layering_and_repeats_bit_for_bit() -> None:
+    """Two LoCoBots in MuJoCo lay four one-brick rows: the executive's tokens come from the
+    physics behaviours, and the same seed gives the same result file."""
+    opts = RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=0)
+    result = run(opts)
+    check_complete(result, 1)
+    assert result.layout == "physical" and result.dt == 0.05
+    assert result.fidelity == "twin (perception oracle, grasp physics)"
+    assert result.deliveries_total == 4
+    assert {e["agent"] for e in result.log} == {"r0", "r1"}
+    assert result.plans()[0].count("fill-area") == 4
+    assert run(opts).to_json() == result.to_json()
+
+
+def test_twin_run_goes_on_when_a_robot_is_removed() -> None:
+    opts = RunOptions(
+        "brick_layering", world="twin", agents=2, bricks_per_area=1, events=("agents-1@tick200",)
+    )
+    result = run(opts)
+    check_complete(result, 1)
+    assert result.agents_final == 1
+    assert result.events[0]["kind"] == "agents" and result.events[0]["agents"] == 1
 
 
 def test_two_walls_completes_with_two_groups() -> None:

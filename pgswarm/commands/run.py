@@ -30,6 +30,10 @@ examples:
   pgswarm run brick_layering --agents 32 --events remove-red@step2+200
   pgswarm run brick_layering --agents 32 --events churn:500:4-64:x2
   pgswarm run brick_layering --layout physical --agents 4 --png out/final.png
+  pgswarm run brick_layering --world twin --png out/twin.png   (4 LoCoBots in MuJoCo)
+  pgswarm run brick_layering --world twin --events remove-red@step2+100
+
+Ticks are the world's: 0.2 s in the flat world, 0.05 s (the control period) in the twin.
 """
 
 
@@ -37,17 +41,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` subcommand."""
     p = subparsers.add_parser(
         "run",
-        help="run a scenario in the flat world to completion",
+        help="run a scenario in the flat world or the MuJoCo twin to completion",
         description=(
             "Run a scenario with N agents until every agent is done (or --max-ticks), print a "
-            "summary and write the result as JSON. Worlds: flat (the fast 2D world); twin is "
-            "not available yet."
+            "summary and write the result as JSON. Worlds: flat (the fast 2D world) and twin "
+            "(LoCoBot PX100s in MuJoCo physics, the scenario's default layout)."
         ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("scenario", help="scenario name (scenarios/<name>) or folder")
-    p.add_argument("--world", default="flat", help="world backend: flat (default) or twin")
+    p.add_argument(
+        "--world", default="flat", choices=("flat", "twin"), help="world backend (default flat)"
+    )
+    p.add_argument(
+        "--perception",
+        default="oracle",
+        help="twin only: perception level (default oracle: ground truth through named accessors)",
+    )
     p.add_argument("--agents", type=int, default=None, help="number of agents (layout default)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
@@ -86,6 +97,7 @@ def run_command(args: argparse.Namespace) -> int:
         events=tuple(args.events),
         max_ticks=args.max_ticks,
         radio_range=args.radio_range,
+        perception=args.perception,
     )
     bar = None
     progress = None
@@ -125,8 +137,28 @@ def run_command(args: argparse.Namespace) -> int:
         print("  event:", ", ".join(f"{k}={v}" for k, v in ev.items()))
     print(f"  wall time: {wall:.2f} s; result: {json_path}")
     if args.png is not None and result.world_state is not None:
-        from pgswarm.flat.render import draw_world
-
-        draw_world(result.world_state, args.png)
+        _draw(result.world_state, args.png)
         print(f"  picture: {args.png}")
     return 0 if result.completed else 3
+
+
+def _draw(world: object, path: str) -> None:
+    """The final state as a PNG: the flat world's drawing, or the twin's overview camera."""
+    from pgswarm.flat import FlatWorld
+
+    if isinstance(world, FlatWorld):
+        from pgswarm.flat.render import draw_world
+
+        draw_world(world, path)
+        return
+    from pathlib import Path
+
+    from PIL import Image
+
+    from pgswarm.sim.render import Renderer
+
+    scene = world.scene  # type: ignore[attr-defined]
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with Renderer(scene.model, 960, 720) as renderer:
+        Image.fromarray(renderer.rgb(scene.data, "overview")).save(out)

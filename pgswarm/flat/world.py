@@ -194,6 +194,11 @@ class FlatWorld:
     # ----------------------------------------------------------------- robots
 
     @property
+    def dt(self) -> float:
+        """One tick [s]."""
+        return self.config.dt
+
+    @property
     def agent_ids(self) -> list[str]:
         """Ids of the robots now in the world, in the order they were added."""
         return [self._a.ids[r] for r in self._alive_rows.tolist()]

@@ -21,6 +21,7 @@ from pgswarm.grasp.skills import (
     Retreat,
     grasp_skew,
     grasp_width,
+    on_its_side,
 )
 
 __all__ = [
@@ -42,4 +43,5 @@ __all__ = [
     "Retreat",
     "grasp_skew",
     "grasp_width",
+    "on_its_side",
 ]

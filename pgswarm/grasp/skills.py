@@ -50,6 +50,7 @@ __all__ = [
     "Retreat",
     "grasp_skew",
     "grasp_width",
+    "on_its_side",
 ]
 
 BRICK_SIZE: tuple[float, float, float] = (0.0318, 0.0636, 0.0192)
@@ -109,6 +110,13 @@ class GraspConfig:
     empty_gap: float = 0.0309
     width_tolerance: float = 0.008
     attempts: int = 3
+
+
+def on_its_side(estimate: BrickEstimate) -> bool:
+    """Whether the brick lies on its side (the 31.8 mm side up: centre 15.9 mm above the floor
+    instead of 9.6 mm). Such a brick is only 19.2 mm across its short way, less than the closed
+    gripper (30 mm): it can be taken across its long side only (end face to end face)."""
+    return estimate.z > BRICK_SIZE[2] / 2 + 0.003
 
 
 def grasp_width(estimate: BrickEstimate) -> float:
@@ -286,6 +294,9 @@ class Pick(ArmSkill):
         self.approach = approach
         self.width: float | None = None
         self.held_gap: float | None = None
+        self.held_z: float = BRICK_SIZE[2] / 2
+        """Height of the brick's centre above its surface when it was grasped [m] (9.6 mm lying
+        flat, 15.9 mm on its side): a place puts it down the same way up."""
         self.attempts_used = 0
         self.regrasps = 0
         self.slips = 0
@@ -328,6 +339,7 @@ class Pick(ArmSkill):
             if gap >= cfg.empty_gap and (square or attempt == cfg.attempts):
                 self.width = expected if square else gap
                 self.held_gap = gap
+                self.held_z = est.z
                 lift = np.array([grasp[0], grasp[1], cfg.lift_height])
                 try:
                     yield from self._move_line(grasp, lift, self._q(), self.check_hold)
@@ -387,11 +399,12 @@ class Place(ArmSkill):
     def _run(self) -> Iterator[None]:
         cfg = self.config
         check = self.pick.check_hold if self.pick is not None else None
+        held_z = self.pick.held_z if self.pick is not None else BRICK_SIZE[2] / 2
         release = np.array(
             [
                 self.target[0],
                 self.target[1],
-                self.floor_z + BRICK_SIZE[2] / 2 + cfg.place_clearance + cfg.grasp_height,
+                self.floor_z + held_z + cfg.place_clearance + cfg.grasp_height,
             ]
         )
         above = release + np.array([0.0, 0.0, cfg.approach_height])

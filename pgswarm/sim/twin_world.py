@@ -20,8 +20,10 @@ Grasping is physics only (friction holds the brick; nothing is attached).
 
 The world's own sensor (like the flat world's): :meth:`area_counts` counts the bricks resting in
 each area from their true poses; :meth:`agents_near` says who is within the sensor's range.
-Robots cannot be added or removed after construction (that needs a recompile):
-:meth:`add_agent` / :meth:`remove_agent` raise :class:`TwinWorldError`.
+:meth:`remove_agent` takes a robot out of the run: it is halted and parked off the arena (a
+brick it held is put back in the field, as an operator would), and it no longer broadcasts,
+senses or counts. Robots cannot be added after construction (a new body needs a recompile):
+:meth:`add_agent` only returns robots built into the scene and still in the run.
 :meth:`remove_from_areas` is the adaptability experiment's disturbance, as in the flat world.
 """
 
@@ -171,6 +173,7 @@ class TwinWorld:
         self._logged: dict[str, int] = {}
         self._last_colour: dict[str, str] = {}
         self._rng = np.random.default_rng([seed, 1_000_003])
+        self.parked: dict[str, None] = {}  # robots taken out of the run (remove_agent)
         for i, name in enumerate(self.scene.robots):
             robot = TwinRobot(self.scene, name)
             table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
@@ -196,8 +199,8 @@ class TwinWorld:
 
     @property
     def agent_ids(self) -> list[str]:
-        """Robot names, r0, r1, ..."""
-        return list(self.robots)
+        """Names of the robots in the run, r0, r1, ... (removed ones left out)."""
+        return [n for n in self.robots if n not in self.parked]
 
     @property
     def time(self) -> float:
@@ -206,35 +209,52 @@ class TwinWorld:
 
     def robot(self, agent_id: str) -> RobotSkills:
         """The skills of robot ``agent_id``."""
-        if agent_id not in self.skills:
-            raise TwinWorldError(f"no robot '{agent_id}'; robots: {choices(self.agent_ids)}")
+        if agent_id not in self.skills or agent_id in self.parked:
+            raise TwinWorldError(
+                f"no robot '{agent_id}' in the run; robots: {choices(self.agent_ids)}"
+            )
         return self.skills[agent_id]
 
     def add_agent(self, agent_id: str, xy: tuple[float, float] | None = None) -> RobotSkills:
-        """Existing robots only: returns the skills of ``agent_id`` if it is in the scene.
+        """The skills of robot ``agent_id``, which must be built into the scene and in the run
+        (``xy`` is ignored: robots start where the placement put them).
 
         Raises:
-            TwinWorldError: a robot not built into the scene (adding needs a recompile).
+            TwinWorldError: a robot not in the scene, or one removed (adding needs a recompile).
         """
-        if agent_id in self.skills:
+        if agent_id in self.skills and agent_id not in self.parked:
             return self.skills[agent_id]
+        why = "was removed" if agent_id in self.parked else "is not in the scene"
         raise TwinWorldError(
-            f"the twin cannot add robot '{agent_id}' after construction; robots: "
-            f"{choices(self.agent_ids)}"
+            f"the twin cannot add robot '{agent_id}' after construction (it {why}); robots in "
+            f"the run: {choices(self.agent_ids)}"
         )
 
     def remove_agent(self, agent_id: str) -> None:
-        """Not supported in the twin (a removed robot would need a recompile).
+        """Take robot ``agent_id`` out of the run: halt it, put a brick it holds back in the
+        field (at a random spot 0.3 m from the other robots), park it off the arena.
 
         Raises:
-            TwinWorldError: always.
+            TwinWorldError: unknown or already removed robot.
         """
-        raise TwinWorldError(f"the twin cannot remove robot '{agent_id}' (needs a recompile)")
+        skills = self.robot(agent_id)
+        skills.halt()
+        held = self._held_brick(agent_id)
+        if held is not None:
+            xy = self._free_field_spot(exclude=agent_id)
+            self.set_brick(held, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
+        robot = self.robots[agent_id]
+        robot.open_gripper()
+        k = len(self.parked)
+        self.parked[agent_id] = None
+        self.set_pose(agent_id, self.layout.arena[0] / 2 + 2.0 + 0.6 * k, 0.0, 0.0)
 
     def set_pose(self, agent_id: str, x: float, y: float, heading: float) -> None:
         """Put a robot at rest at (x [m], y [m], heading [rad]) on the floor (scripted set-ups);
         resets its odometry and commands."""
-        robot = self.robots[self.robot(agent_id).robot.name]
+        if agent_id not in self.robots:
+            raise TwinWorldError(f"no robot '{agent_id}'; robots: {choices(list(self.robots))}")
+        robot = self.robots[agent_id]
         index = self.scene.robot(agent_id)
         qpos, qvel = self.scene.data.qpos, self.scene.data.qvel
         adr, dof = index.free_qpos, index.free_dof
@@ -266,7 +286,7 @@ class TwinWorld:
     def positions(self) -> dict[str, tuple[float, float]]:
         """True robot positions by name [m] (radio range, drawing, statistics)."""
         out = {}
-        for n in self.robots:
+        for n in self.agent_ids:
             x, y, _ = self.scene.robot_pose(n)
             out[n] = (float(x), float(y))
         return out
@@ -311,8 +331,6 @@ class TwinWorld:
         if colour not in BRICK_COLORS:
             raise TwinWorldError(f"unknown colour '{colour}'; colours: {choices(BRICK_COLORS)}")
         names = areas or self.layout.area_order
-        robots = np.array(list(self.positions().values())).reshape(-1, 2)
-        field = self.layout.field
         moved = 0
         for handle, name in enumerate(self._brick_names):
             if not name.startswith(colour + "_"):
@@ -321,13 +339,39 @@ class TwinWorld:
             area = self._area_of(float(pose[0]), float(pose[1]))
             if pose[2] > 0.03 or area is None or area not in names:
                 continue
-            for _ in range(100):
-                xy = field.low + 0.05 + self._rng.random(2) * (field.high - field.low - 0.1)
-                if robots.size == 0 or np.min(np.hypot(*(robots - xy).T)) > 0.3:
-                    break
+            xy = self._free_field_spot()
             self.set_brick(handle, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
             moved += 1
         return moved
+
+    def _free_field_spot(self, exclude: str | None = None) -> np.ndarray:
+        """(2,) a random point of the field (5 cm in from its edges) at least 0.3 m from every
+        robot in the run but ``exclude`` (the best of 100 draws) [m]."""
+        field = self.layout.field
+        robots = np.array(
+            [xy for n, xy in self.positions().items() if n != exclude], float
+        ).reshape(-1, 2)
+        xy = field.center
+        for _ in range(100):
+            xy = field.low + 0.05 + self._rng.random(2) * (field.high - field.low - 0.1)
+            if robots.size == 0 or np.min(np.hypot(*(robots - xy).T)) > 0.3:
+                break
+        return np.asarray(xy, float)
+
+    def _held_brick(self, agent_id: str) -> int | None:
+        """Handle of the brick off the floor nearest robot ``agent_id``'s gripper, if within
+        10 cm of it (what the robot is holding), else None."""
+        site = mujoco.mj_name2id(
+            self.scene.model, mujoco.mjtObj.mjOBJ_SITE, f"{agent_id}/ee_gripper"
+        )
+        tip = self.scene.data.site_xpos[site]
+        best, handle = 0.1, None
+        for i, name in enumerate(self._brick_names):
+            pose = self.scene.brick_pose(name)
+            d = float(np.linalg.norm(pose[:3] - tip))
+            if pose[2] > 0.03 and d < best:
+                best, handle = d, i
+        return handle
 
     def _area_of(self, x: float, y: float) -> str | None:
         for area_name in self.layout.area_order:
@@ -357,9 +401,10 @@ class TwinWorld:
 
     def _broadcast(self) -> None:
         now = self.scene.time
-        est = {n: s.pose() for n, s in self.skills.items()}
+        est = {n: self.skills[n].pose() for n in self.agent_ids}
         r2 = self.radio_range**2
-        for n, table in self._tables.items():
+        for n in est:
+            table = self._tables[n]
             x, y, _ = est[n]
             for m, (mx, my, _) in est.items():
                 if m != n and (mx - x) ** 2 + (my - y) ** 2 <= r2:

@@ -18,7 +18,8 @@ Skills, one control period per call:
   bricks are obstacles). A brick in a target row is picked like a place in reverse: the base
   docks square to the row (facing the wall, the brick dead ahead of the waist), grasps from
   there and backs off before turning; driving round a brick against the wall would sweep the
-  arm into it. Physics grasp: the brick is held by friction only. While a brick is
+  arm into it. A brick lying on its side (19.2 mm across, less than the closed gripper) is
+  taken across its long side, end face to end face, and placed on its side. Physics grasp: the brick is held by friction only. While a brick is
   held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
 - :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
   descent but a new brick is now seen in the row, the brick was delivered into the area (off
@@ -59,6 +60,7 @@ from pgswarm.grasp import (
     Retreat,
     grasp_skew,
     grasp_width,
+    on_its_side,
 )
 from pgswarm.robot import Robot
 from pgswarm.scenario import Area, Layout, Region
@@ -570,6 +572,8 @@ class RobotSkills:
                     out.append((ob.local.x, ob.local.y))
             return out
 
+        first = estimate()
+        tipped = first is not None and on_its_side(first)
         approach = (
             None
             if row is not None
@@ -581,7 +585,7 @@ class RobotSkills:
                 self.dt,
                 obstacles=obstacles,
                 max_skew=self.config.max_skew,
-                side="long" if self.config.long_side_grasp else "short",
+                side="long" if self.config.long_side_grasp or tipped else "short",
                 rounds=4,
             )
         )

@@ -67,7 +67,8 @@ def test_tick_limit_exit_code(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--world", "twin"], "twin backend is not available yet"),
+        (["--world", "twin", "--events", "churn:500:2-4"], "cannot add agents during a run"),
+        (["--world", "twin", "--perception", "sonar"], "unknown perception 'sonar'"),
         (["--events", "remove-red@later"], "valid forms: remove-COLOUR@stepK[+D]"),
         (["--layout", "tiny"], "no layout 'tiny'; layouts: 'large', 'physical'"),
         (["--bricks-per-area", "0"], "bricks per area must be >= 1"),
@@ -85,3 +86,25 @@ def test_bad_input_exits_1_with_a_clear_message(
 def test_unknown_scenario(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["run", "no_such_scenario"]) == 1
     assert "unknown scenario 'no_such_scenario'" in capsys.readouterr().err
+
+
+def test_a_twin_run_writes_its_fidelity_and_an_overview_picture(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "r.json"
+    png = tmp_path / "final.png"
+    code = main(
+        [
+            *("run", "brick_layering", "--world", "twin", "--agents", "1"),
+            *("--bricks-per-area", "1", "--max-ticks", "40", "--quiet"),
+            *("--json", str(out), "--png", str(png)),
+        ]
+    )
+    assert code == 3  # 2 s of simulated time cannot finish
+    text = capsys.readouterr().out
+    assert "world=twin fidelity=twin (perception oracle, grasp physics)" in text
+    result = json.loads(out.read_text())
+    assert result["world"] == "twin" and result["layout"] == "physical" and result["dt"] == 0.05
+    from PIL import Image
+
+    assert Image.open(png).size == (960, 720)

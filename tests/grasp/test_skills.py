@@ -22,6 +22,7 @@ from pgswarm.grasp.skills import (
     Retreat,
     grasp_skew,
     grasp_width,
+    on_its_side,
 )
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.render import project
@@ -85,6 +86,13 @@ def test_grasp_width_and_skew() -> None:
     assert grasp_skew(along) == pytest.approx(0.3)
     assert grasp_skew(across) == pytest.approx(0.2)
     assert grasp_skew(BrickEstimate(0.25, -0.1, 0.0096, radial + math.pi)) == pytest.approx(0.0)
+
+
+def test_on_its_side_tells_the_resting_heights_apart() -> None:
+    """Flat, the centre is half the 19.2 mm height up; on its side, half the 31.8 mm width."""
+    assert not on_its_side(BrickEstimate(0.25, 0.0, BRICK_SIZE[2] / 2, 0.0))
+    assert on_its_side(BrickEstimate(0.25, 0.0, BRICK_SIZE[0] / 2, 0.0))
+    assert not on_its_side(BrickEstimate(0.25, 0.0, BRICK_SIZE[2] / 2 + 0.002, 0.0))  # noise
 
 
 def test_pick_and_place_20_cm_in_physics(kin: ArmKinematics) -> None:

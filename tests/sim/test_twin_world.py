@@ -7,6 +7,7 @@ import runpy
 import sys
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -36,8 +37,34 @@ def test_perception_levels_are_named_and_checked(layout) -> None:
     assert world.agent_ids == ["r0", "r1"]
     with pytest.raises(TwinWorldError, match=r"r0.*r1"):
         world.robot("r9")
-    with pytest.raises(TwinWorldError):
+    with pytest.raises(TwinWorldError, match="cannot add robot 'r2'"):
+        world.add_agent("r2")
+
+
+def test_a_removed_robot_leaves_the_run_and_its_brick_goes_back_to_the_field(layout) -> None:
+    world = TwinWorld(layout, robots=2, bricks={"red": 1}, seed=0)
+    skills = world.robot("r0")
+    x, y, h = world.pose_of("r0")
+    ahead = (x + 0.26 * math.cos(h), y + 0.26 * math.sin(h))
+    world.set_brick(0, *ahead, h)
+    while (status := skills.pick(0)) is Status.RUNNING:
+        world.step()
+    assert status is Status.SUCCESS and skills.holding() == "red"
+    world.remove_agent("r0")
+    for _ in range(20):
+        world.step()
+    assert world.agent_ids == ["r1"] and list(world.positions()) == ["r1"]
+    assert "r0" not in world.robot("r1").neighbours.positions(world.time)
+    brick = world.scene.brick_pose(world._brick_names[0])
+    assert brick[2] < 0.03 and bool(layout.field.contains(brick[:2]))  # back on the field floor
+    parked = world.scene.robot_pose("r0")
+    assert parked[0] > layout.arena[0] / 2  # off the arena
+    assert world.agents_near(tuple(parked[:2]), 0.5) == []
+    with pytest.raises(TwinWorldError, match="was removed"):
+        world.add_agent("r0")
+    with pytest.raises(TwinWorldError, match="r1"):
         world.remove_agent("r0")
+    assert not world.scene.warnings()
 
 
 def test_neighbour_tables_hold_estimates_of_the_others(layout) -> None:
@@ -206,6 +233,31 @@ def test_one_robot_empties_area1_back_into_the_field(layout) -> None:
         xy = world.scene.brick_pose(world._brick_names[handle])[:2]
         assert bool(layout.field.contains(xy)), (handle, xy)
     assert [e for _, e, _ in skills.log].count("picked") == 4
+    assert not world.scene.warnings()
+
+
+def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> None:
+    """On its side a brick is 19.2 mm across, narrower than the closed gripper: the pick takes
+    it across its 63.6 mm length and the place sets it down on its side in the row."""
+    world = TwinWorld(layout, robots=1, bricks={"red": 1}, seed=1)
+    brick = world.scene.brick("red_0")
+    qpos = world.scene.data.qpos
+    qpos[brick.qpos : brick.qpos + 3] = (0.3, -0.4, 0.0159 + 1e-4)
+    qpos[brick.qpos + 3 : brick.qpos + 7] = (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0)  # about y
+    mujoco.mj_forward(world.scene.model, world.scene.data)
+    for _ in range(10):
+        world.step()
+    skills = world.robot("r0")
+    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(0))
+    delivered = 0
+    while world.time < 120.0 and delivered < 1:
+        if collect.tick() is Status.SUCCESS:
+            delivered += 1
+        world.step()
+    assert delivered == 1, skills.log
+    assert world.area_counts()[("area1", "red")] == 1
+    assert "width 63.6 mm" in next(d for _, e, d in skills.log if e == "picked")
+    assert world.scene.brick_pose("red_0")[2] == pytest.approx(0.0159, abs=0.002)  # on its side
     assert not world.scene.warnings()
 
 
