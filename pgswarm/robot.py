@@ -240,3 +240,8 @@ class Robot(ABC):
     @abstractmethod
     def time(self) -> float:
         """The backend's clock [s] (simulated time in the twin, ROS time on hardware)."""
+
+    def bumper(self) -> tuple[bool, bool, bool]:
+        """The base's bumper switches (left, centre, right) pressed now, as the Kobuki reports
+        them (its BumperEvent). A backend without bumpers keeps this default: never pressed."""
+        return (False, False, False)

@@ -118,6 +118,8 @@ class TwinRobot(Robot):
         self._jvel = {
             j: int(model.sensor_adr[model.sensor(f"{prefix}{j}_vel").id]) for j in JOINT_NAMES
         }
+        self._bumper_geom = int(model.geom(prefix + "bumper_collision").id)
+        self._floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._renderer: object | None = None
         self.reset()
 
@@ -270,6 +272,29 @@ class TwinRobot(Robot):
         """ORACLE: (3,) true x, y [m], yaw [rad] of the base in the world. Not available on a
         real robot; for oracle perception, benchmarks and tests only."""
         return self.scene.robot_pose(self.name)
+
+    def bumper(self) -> tuple[bool, bool, bool]:
+        """The bumper skirt touching anything but the floor, by where round the base the contact
+        is: left (30..90 deg from ahead), centre (within 30 deg), right (-90..-30 deg); like the
+        Kobuki's three switches, the back half has none."""
+        data = self.scene.data
+        body = self.index.body
+        x, y = data.xpos[body][:2]
+        rot = data.xmat[body]  # row-major 3x3: the body's x axis is column 0
+        yaw = math.atan2(rot[3], rot[0])
+        pressed = [False, False, False]
+        for k in range(data.ncon):
+            c = data.contact[k]
+            geoms = (int(c.geom1), int(c.geom2))
+            if self._bumper_geom not in geoms or self._floor_geom in geoms:
+                continue
+            bearing = _wrap(math.atan2(c.pos[1] - y, c.pos[0] - x) - yaw)
+            if abs(bearing) > math.pi / 2:
+                continue
+            pressed[
+                0 if bearing > math.radians(30) else 2 if bearing < -math.radians(30) else 1
+            ] = True
+        return (pressed[0], pressed[1], pressed[2])
 
     def oracle_brick(self, brick: str) -> np.ndarray:
         """ORACLE: true pose of ``brick`` in this robot's base frame: (4,) x, y, z [m] of its

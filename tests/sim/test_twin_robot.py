@@ -173,3 +173,24 @@ def test_camera_renders_lazily_at_its_rate(scene: Scene) -> None:
 def test_bad_camera_rate_rejected(scene: Scene) -> None:
     with pytest.raises(Exception, match="camera_rate"):
         TwinRobot(scene, "r0", camera_rate=0.0)
+
+
+def test_bumper_reports_a_brick_ahead_and_on_the_left(scene: Scene) -> None:
+    """Driving into the brick 25 cm ahead (5 cm left of centre) presses the centre switch; a
+    brick beside the base's front-left presses the left one; nothing when clear."""
+    robot = TwinRobot(scene, "r0")
+    assert robot.bumper() == (False, False, False)
+    pressed = (False, False, False)
+    for _ in range(100):  # 2 s at 0.1 m/s reaches the brick (its near face ~6 cm ahead)
+        robot.set_base_twist(0.1, 0.0)
+        step_robots(scene, [robot], DT)
+        if any(pressed := robot.bumper()):
+            break
+    assert pressed == (False, True, False)
+    badr = scene.brick("red_0").qpos
+    x, y, _ = robot.oracle_pose()
+    side = 0.178 + 0.016 - 0.004  # 4 mm into the bumper (radius + half the short side)
+    scene.data.qpos[badr : badr + 3] = (x + side * math.cos(1.0), y + side * math.sin(1.0), 0.0097)
+    scene.data.qpos[badr + 3 : badr + 7] = (math.cos(0.5), 0.0, 0.0, math.sin(0.5))
+    mujoco.mj_forward(scene.model, scene.data)
+    assert robot.bumper() == (True, False, False)
