@@ -107,13 +107,14 @@ def test_robustness_churn_runs_to_completion() -> None:
 def test_churn_that_lost_tokens_completes_by_observation() -> None:
     """Churn every 100 ticks at 4-12 agents used to hang (seed 0: 15,000 ticks, not done): a
     removed robot's unshared tokens left a full row counted short. Robots waiting in front of
-    the row now see it full and share that observation."""
+    the row now see it full and share that observation. (Seed 8: since robots stopped counting
+    bricks already in rows as seen, seed 0 no longer needs an observation; 8 needs three.)"""
     result = run(
         RunOptions(
             "brick_layering",
             layout="large",
             agents=8,
-            seed=0,
+            seed=8,
             bricks_per_area=8,
             events=("churn:100:4-12",),
             max_ticks=15_000,

@@ -20,7 +20,8 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   arriving (crowding) it marks that slot as blocked for a while and tries another. When it
   believes every slot full it waits ``WAIT_OFFSET`` in front of the area, holding the brick,
   looking again, until the executive stops it (the completion tokens reach it).
-- A robot that sees no brick of its item at the source for ``SEEK_PATIENCE`` seconds goes to
+- A robot that sees no brick of its item at the source (one it has not failed to pick lately;
+  bricks of its item already in a row do not count) for ``SEEK_PATIENCE`` seconds goes to
   the destination and waits in front of it for ``VISIT_TIME`` before seeking again: the job may be
   done, and the robots that know it (their success tokens) are near the destination. Without
   this, robots hunting for bricks that no longer exist never meet the ones that finished.
@@ -231,21 +232,25 @@ class Collect:
             self._go(Phase.DISCARD)
             return self._discard()
         if self._since == 1 or self._since % self._look_seek == 0:
-            seen_any = s.visible_bricks(self.item)
-            if seen_any:
+            # Only bricks at the source count: those already delivered to a row (seen from the
+            # field) must not keep the robot seeking for bricks that are not there.
+            where = None if self.source == FIELD else self.source
+            takeable = [
+                b
+                for b in s.visible_bricks(self.item)
+                if b.area == where and not self._is_shunned(b.x, b.y)
+            ]
+            if takeable:
+                seen = takeable[0]
                 self._last_seen = self._clock
-            elif self._clock - self._last_seen > self._seek_patience:
+                self._handle = seen.handle
+                self._target = (seen.x, seen.y)
+                self._go(Phase.APPROACH)
+                return self._approach()
+            if self._clock - self._last_seen > self._seek_patience:
                 self._last_seen = self._clock + self._visit_ticks
                 self._go(Phase.VISIT)
                 return self._visit()
-            for seen in seen_any:
-                if self._is_shunned(seen.x, seen.y):
-                    continue
-                if seen.area == (None if self.source == FIELD else self.source):
-                    self._handle = seen.handle
-                    self._target = (seen.x, seen.y)
-                    self._go(Phase.APPROACH)
-                    return self._approach()
         if self.source == FIELD:
             x, y, _ = s.pose()
             if self._in_field(x, y):

@@ -4,7 +4,9 @@
    step 2, 3 or 4 the red layer is taken out of area1 and each robot replans from the observed
    state, prepending the actions that clear the rows in front.
 2. The mission run to completion by a 16-agent swarm in the flat world (summary, JSON, PNG).
-3. The MuJoCo twin of the scenario rendered from above and from robot r0's camera.
+3. The same executive in the MuJoCo twin: two LoCoBots lay one brick per row with physics
+   grasping (a short run: the full 16 bricks take 4 robots ~20 simulated minutes, ~1.5 min
+   here), then the twin rendered from above and from robot r0's camera.
 
 Everything written goes to ``--out`` (default out/demo/). ``--plan-only`` stops after 1.
 """
@@ -118,6 +120,16 @@ def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
             str(out / "flat.png"),
             "--json",
             str(out / "flat.json"),
+        ]
+    )
+    if code != 0:
+        return code
+    print("\nThe same executive in the MuJoCo twin: 2 LoCoBots, one brick per row, physics")
+    code = cli(
+        [
+            *("run", scenario, "--world", "twin", "--agents", "2", "--bricks-per-area", "1"),
+            *("--seed", str(args.seed), "--png", str(out / "twin_run.png")),
+            *("--json", str(out / "twin_run.json")),
         ]
     )
     if code != 0:

@@ -44,9 +44,11 @@ __all__ = [
     "Approach",
     "ArmSkill",
     "BrickEstimate",
+    "Carry",
     "GraspConfig",
     "Pick",
     "Place",
+    "Ready",
     "Retreat",
     "grasp_skew",
     "grasp_width",
@@ -272,6 +274,8 @@ class Pick(ArmSkill):
             brick is not seen (then the pick fails as ``missed``); called before each attempt.
         approach: an :class:`Approach` run before each attempt (drives the base when the brick
             is skewed or out of reach), or None to grasp from where the robot stands.
+        carry: end in the carry pose (True) or lifted above where the brick lay (False: next to
+            a wall the base backs off first, then :class:`Carry` swings the arm round).
         (others: as :class:`ArmSkill`.)
 
     After SUCCESS the brick is held in the carry pose; ``width`` is the grasped width [m] (the
@@ -288,10 +292,12 @@ class Pick(ArmSkill):
         config: GraspConfig | None = None,
         dt: float = 0.02,
         approach: Approach | None = None,
+        carry: bool = True,
     ):
         super().__init__(robot, kinematics, config, dt)
         self.estimate = estimate
         self.approach = approach
+        self.carry = carry
         self.width: float | None = None
         self.held_gap: float | None = None
         self.held_z: float = BRICK_SIZE[2] / 2
@@ -369,7 +375,8 @@ class Pick(ArmSkill):
             yield from self._move_line(grasp, above, self._q())
         else:
             raise _SkillError("missed", last_miss)
-        yield from self._move_joints(self._carry_q(), self.check_hold)
+        if self.carry:
+            yield from self._move_joints(self._carry_q(), self.check_hold)
 
 
 class Place(ArmSkill):
@@ -605,6 +612,48 @@ def _compose(
     x, y, h = pose
     c, s = math.cos(h), math.sin(h)
     return (x + c * rel[0] - s * rel[1], y + s * rel[0] + c * rel[1], _wrap(h + rel[2]))
+
+
+class Ready(ArmSkill):
+    """The arm straight ahead, tool ``reach`` [m] in front of the waist at ``height`` [m], gripper
+    open: the pose to dock in before picking a brick that lies against a wall, so that the
+    pick's own move to the pre-grasp is short and never sweeps the arm sideways into the wall.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        kinematics: ArmKinematics,
+        config: GraspConfig | None = None,
+        dt: float = 0.02,
+        reach: float = 0.15,
+        height: float = 0.12,
+    ):
+        super().__init__(robot, kinematics, config, dt)
+        self.target = (ARM_BASE[0] + reach, ARM_BASE[1], height)
+
+    def _run(self) -> Iterator[None]:
+        self.robot.set_gripper(GRIPPER_OPENING[1])
+        yield from self._move_joints(self.kin.require_top_down(self.target, self._q()))
+
+
+class Carry(ArmSkill):
+    """The held brick to the carry pose (after a :class:`Pick` with ``carry=False``); fails as
+    ``slipped`` if the fingers lose it on the way."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        kinematics: ArmKinematics,
+        pick: Pick,
+        config: GraspConfig | None = None,
+        dt: float = 0.02,
+    ):
+        super().__init__(robot, kinematics, config, dt)
+        self.pick = pick
+
+    def _run(self) -> Iterator[None]:
+        yield from self._move_joints(self._carry_q(), self.pick.check_hold)
 
 
 class Retreat(ArmSkill):

@@ -139,6 +139,8 @@ class LocalPlanner:
         self.wall_margin = 0.0
         """Extra clearance kept from the walls only [m]: something the robot carries sticks out
         of its footprint above the floor (rows and bricks lie below it; walls do not)."""
+        self.neighbour_margin = 0.0
+        """Extra gap kept from other robots [m] (what this robot carries sticks out)."""
         self._goal: tuple[float, float] | None = None
         self._best = math.inf
         self._since_progress = 0.0
@@ -202,7 +204,8 @@ class LocalPlanner:
             self._since_progress += dt
         fwd = np.array([math.cos(heading), math.sin(heading)])
         near = [np.asarray(q, float) - p for q in neighbours]
-        near = [r for r in near if math.hypot(*r) - 2 * cfg.radius < cfg.neighbour_range + 0.3]
+        reach = 2 * cfg.radius + self.neighbour_margin
+        near = [r for r in near if math.hypot(*r) - reach < cfg.neighbour_range + 0.3]
 
         # Back-off: reverse (if clear behind) while turning, for a random time.
         if self._backoff > 0:
@@ -231,7 +234,7 @@ class LocalPlanner:
         push = np.zeros(2)
         for r in near:
             d = float(math.hypot(*r))
-            gap = d - 2 * cfg.radius
+            gap = d - reach
             if gap >= cfg.neighbour_range:
                 continue
             rhat = r / max(d, 1e-9)
@@ -288,7 +291,7 @@ class LocalPlanner:
         for r in near:
             d = float(math.hypot(*r))
             if d > 1e-9 and float(r @ direction) >= cos_cone * d:
-                best = min(best, d - 2 * cfg.radius)
+                best = min(best, d - 2 * cfg.radius - self.neighbour_margin)
         for normal, gap in self._walls(p) if walls else []:
             if float(-normal @ direction) >= cos_cone:
                 best = min(best, gap)

@@ -19,7 +19,9 @@ Skills, one control period per call:
   docks square to the row (facing the wall, the brick dead ahead of the waist), grasps from
   there and backs off before turning; driving round a brick against the wall would sweep the
   arm into it. A brick lying on its side (19.2 mm across, less than the closed gripper) is
-  taken across its long side, end face to end face, and placed on its side. Physics grasp: the brick is held by friction only. While a brick is
+  taken across its long side, end face to end face, and placed on its side. A brick within
+  ``wall_pick`` of an arena wall is picked the same way as one in a row, facing the wall.
+  Physics grasp: the brick is held by friction only. While a brick is
   held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
 - :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
   descent but a new brick is now seen in the row, the brick was delivered into the area (off
@@ -54,9 +56,11 @@ from pgswarm.grasp import (
     ArmKinematics,
     ArmSkill,
     BrickEstimate,
+    Carry,
     GraspConfig,
     Pick,
     Place,
+    Ready,
     Retreat,
     grasp_skew,
     grasp_width,
@@ -132,7 +136,8 @@ class SkillsConfig:
     dock_timeout, settle_time: [s]; backoff: distance reversed after a place [m]; row_margin:
     a filled row's forbidden box is the area grown by this [m]; carry_angular: yaw rate limit
     while holding a brick [rad/s]; carry_accel: (linear [m/s^2], angular [rad/s^2]) ramp
-    limits while holding one; long_side_grasp: grasp across the long side
+    limits while holding one; wall_pick: a brick this near an arena wall is picked facing the
+    wall, as one in a row [m]; long_side_grasp: grasp across the long side
     (:class:`SideApproach`, with ``max_skew`` [rad]) so placed bricks lie along a row;
     off by default: in physics the fingers skew a long-side grasp (measured: 68 mm gap for
     the 63.6 mm side) and the brick swings round when the base turns. With the default
@@ -153,6 +158,7 @@ class SkillsConfig:
     long_side_grasp: bool = False
     max_skew: float = math.radians(8.0)
     wall_clearance: float = 0.01
+    wall_pick: float = 0.1
     carry_angular: float = 0.7
     carry_accel: tuple[float, float] = (0.4, 1.5)
 
@@ -502,12 +508,13 @@ class RobotSkills:
         return out
 
     def _steer(self, pose: tuple[float, float, float], goal: tuple[float, float]) -> None:
-        # A carried brick sticks out of the footprint at the height of the walls: keep it clear
-        # of them, so that the robot can still turn in place wherever it stops.
+        # A carried brick sticks out of the footprint at the height of the walls and of other
+        # robots' arms: keep it clear of them, so that the robot can still turn in place
+        # wherever it stops and a neighbour does not knock the brick out of the fingers.
         carried = math.hypot(*self.grasp.carry[:2]) + BRICK_SIZE[1] / 2 + 0.01
-        self.planner.wall_margin = (
-            max(0.0, carried - self.drive.radius) if self._held is not None else 0.0
-        )
+        margin = max(0.0, carried - self.drive.radius) if self._held is not None else 0.0
+        self.planner.wall_margin = margin
+        self.planner.neighbour_margin = margin
         v, w = self.planner.command(
             pose, goal, self.neighbours.positions(self.robot.time()), self._boxes(), self.dt
         )
@@ -550,14 +557,24 @@ class RobotSkills:
     def _pick_program(self, handle: int) -> Generator[None, None, bool]:
         yield from self._settle()
         seen = next((o for o in self.bricks.observe() if o.handle == handle), None)
-        row = None if seen is None else self._area_of(seen.x, seen.y)
-        if row is not None and seen is not None:
-            # A brick in a row: dock square to the row (as for a place), so the arm reaches
-            # straight in from the field side and never sweeps toward the wall or along the
-            # row; the pick then grasps from where the base stands.
-            goal = self._dock_pose(self.layout.areas[row], np.array([seen.x, seen.y]))
+        # A brick in a row, or against a wall, is picked docked square to it (as for a
+        # place): the arm reaches straight in and never sweeps into the wall or along the
+        # row; the pick then grasps from where the base stands. ``docked`` says where.
+        docked: str | None = None
+        normal: np.ndarray | None = None
+        if seen is not None:
+            row = self._area_of(seen.x, seen.y)
+            if row is not None:
+                docked, normal = row, self._row_normal(self.layout.areas[row])
+            elif (wall := self._wall_near(seen.x, seen.y)) is not None:
+                docked, normal = "the wall", wall
+        if seen is not None and normal is not None:
+            if self.holding() is None:
+                ready = Ready(self.robot, self.kin, self.grasp, self.dt, self.config.place_reach)
+                yield from self._run_skill(ready)
+            goal = self._facing(normal, np.array([seen.x, seen.y]))
             if not (yield from self._dock(goal)):
-                self._note("pick_failed", f"{seen.colour} #{handle}: could not dock at {row}")
+                self._note("pick_failed", f"{seen.colour} #{handle}: could not dock at {docked}")
                 return False
             yield from self._settle()
 
@@ -576,7 +593,7 @@ class RobotSkills:
         tipped = first is not None and on_its_side(first)
         approach = (
             None
-            if row is not None
+            if docked is not None
             else SideApproach(
                 self.robot,
                 self.kin,
@@ -589,8 +606,22 @@ class RobotSkills:
                 rounds=4,
             )
         )
-        pick = Pick(self.robot, self.kin, estimate, self.grasp, self.dt, approach=approach)
+        pick = Pick(
+            self.robot,
+            self.kin,
+            estimate,
+            self.grasp,
+            self.dt,
+            approach=approach,
+            carry=docked is None,  # docked: back off before the arm swings round
+        )
         ok = yield from self._run_skill(pick)
+        if docked is not None:
+            yield from self._back_off()  # clear of the row or wall before the arm swings
+            if ok:
+                ok = yield from self._run_skill(
+                    Carry(self.robot, self.kin, pick, self.grasp, self.dt)
+                )
         colour = next((o.colour for o in self.bricks.observe() if o.handle == handle), "?")
         if ok:
             self._pick = pick
@@ -599,27 +630,47 @@ class RobotSkills:
                 "picked",
                 f"{colour} #{handle} in {pick.attempts_used} attempt(s), width "
                 f"{(pick.width or 0) * 1e3:.1f} mm, "
-                + (f"from {row}" if approach is None else f"approached {approach.moved}"),
+                + (f"from {docked}" if approach is None else f"approached {approach.moved}"),
             )
         else:
             self._note("pick_failed", f"{colour} #{handle}: {pick.failure}: {pick.detail}")
             yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
-        if row is not None:
-            yield from self._back_off()  # clear of the row before turning round
         return ok
+
+    def _row_normal(self, area: Area) -> np.ndarray:
+        """(2,) unit vector across the area's long side, away from the field."""
+        field = np.asarray(self.layout.field.center)
+        centre = np.asarray(area.center)
+        if area.size[0] >= area.size[1]:
+            return np.array([0.0, 1.0 if centre[1] >= field[1] else -1.0])
+        return np.array([1.0 if centre[0] >= field[0] else -1.0, 0.0])
+
+    def _wall_near(self, x: float, y: float) -> np.ndarray | None:
+        """(2,) outward unit normal of the arena wall within ``wall_pick`` [m] of (x, y) [m]
+        (the nearest, in a corner), or None."""
+        half = np.asarray(self.layout.arena, float) / 2
+        gaps = [half[0] - x, half[0] + x, half[1] - y, half[1] + y]
+        k = int(np.argmin(gaps))
+        if gaps[k] > self.config.wall_pick:
+            return None
+        return [
+            np.array([1.0, 0.0]),
+            np.array([-1.0, 0.0]),
+            np.array([0.0, 1.0]),
+            np.array([0.0, -1.0]),
+        ][k]
+
+    def _facing(self, normal: np.ndarray, xy: np.ndarray) -> tuple[float, float, float]:
+        """Base pose facing along ``normal`` (2,) with ``xy`` (2,) [m] dead ahead of the waist
+        at ``place_reach``."""
+        back = self.config.place_reach + ARM_BASE[0]
+        x, y = np.asarray(xy, float) - back * normal
+        return (float(x), float(y), math.atan2(normal[1], normal[0]))
 
     def _dock_pose(self, area: Area, slot_xy: np.ndarray) -> tuple[float, float, float]:
         """Base pose that puts ``slot_xy`` dead ahead of the waist at ``place_reach``, facing
         away from the field across the area's long side."""
-        field = np.asarray(self.layout.field.center)
-        centre = np.asarray(area.center)
-        if area.size[0] >= area.size[1]:
-            normal = np.array([0.0, 1.0 if centre[1] >= field[1] else -1.0])
-        else:
-            normal = np.array([1.0 if centre[0] >= field[0] else -1.0, 0.0])
-        back = self.config.place_reach + ARM_BASE[0]
-        x, y = slot_xy - back * normal
-        return (float(x), float(y), math.atan2(normal[1], normal[0]))
+        return self._facing(self._row_normal(area), slot_xy)
 
     def _bricks_in(self, area: str) -> set[int]:
         """Handles of the bricks seen on the floor inside ``area`` now."""

@@ -48,5 +48,13 @@ def test_demo_runs_the_worlds(tmp_path, capsys: pytest.CaptureFixture[str]) -> N
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "completed" in out
-    for name in ("flat.png", "flat.json", "twin.png", "twin_r0.png"):
+    assert "world=twin fidelity=twin" in out
+    for name in (
+        "flat.png",
+        "flat.json",
+        "twin_run.png",
+        "twin_run.json",
+        "twin.png",
+        "twin_r0.png",
+    ):
         assert (tmp_path / name).is_file(), name

@@ -261,6 +261,25 @@ def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> 
     assert not world.scene.warnings()
 
 
+def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
+    """A brick shoved against the west wall (1.6 cm off it, long side along it): the robot
+    docks facing the wall with the arm ready ahead, picks, backs off, then swings the brick
+    to the carry pose; driving round it would sweep the arm into the wall."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=2)
+    world.set_brick(0, -layout.arena[0] / 2 + 0.016, 0.195, 0.0)
+    skills = world.robot("r0")
+    collect = Collect(skills, "green", "field", "area3", np.random.default_rng(0))
+    delivered = 0
+    while world.time < 90.0 and delivered < 1:
+        if collect.tick() is Status.SUCCESS:
+            delivered += 1
+        world.step()
+    assert delivered == 1, skills.log
+    assert "from the wall" in next(d for _, e, d in skills.log if e == "picked")
+    assert world.area_counts()[("area3", "green")] == 1
+    assert not world.scene.warnings()
+
+
 @pytest.mark.slow
 def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     layout = load_scenario("brick_layering").layout("large")
