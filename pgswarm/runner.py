@@ -28,7 +28,8 @@ A removed robot's agent is stopped first (its behaviour halts the robot), and it
 is put back in the field (as an operator would).
 
 Worlds: ``flat`` (the fast 2D world, ticks of 0.2 s) and ``twin`` (the MuJoCo twin: LoCoBots
-with physics grasping, ticks of the 50 ms control period, perception ``oracle``). Event ticks
+with physics grasping, ticks of the 50 ms control period, perception ``oracle`` or
+``camera``). Event ticks
 and delays count the world's ticks; the sensor's period (1 s) and a notification's patience
 (40 s) are times. The twin builds its robots once, so it refuses events that add agents
 (``churn``, ``agents+N``); removals park the robot off the arena.
@@ -86,7 +87,7 @@ NOTIFY_PATIENCE = 40.0
 """How long a due sensor notification waits for an agent in range before the run may end [s]."""
 SENSOR_PERIOD = 1.0
 """Once switched on, the external sensor reports fresh counts this often [s]."""
-PERCEPTION_LEVELS = ("oracle",)
+PERCEPTION_LEVELS = ("oracle", "camera")
 """Perception levels a twin run offers (the flat world has no perception to choose)."""
 LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe")
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""

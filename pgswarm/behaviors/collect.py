@@ -28,6 +28,11 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
 - A brick the robot failed to pick (crowded by others, out of reach of every clear approach)
   is passed over for ``BLOCKED_TIME`` while others are seen: it is remembered by position
   (within ``SHUN_RADIUS``), since a detection id need not survive leaving the view.
+- Rows in front of the destination (areas nearer the field whose span overlaps it) must be
+  empty to reach it: the robot's base stands over them when it places, and the domain fills a
+  row only when those in front are empty. A brick seen lying in one (shoved or dropped there)
+  is taken out first by a robot with empty hands: delivered if it is of the item's colour,
+  else put down in the field (not a delivery).
 - Durations are in seconds and counted in ticks of the skills' control period (``Skills.dt``),
   so the flat world (0.2 s) and the twin (0.05 s) wait equally long.
 - :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
@@ -137,6 +142,7 @@ class Collect:
         self._seek_patience = _ticks(SEEK_PATIENCE, dt)
         self._visit_ticks = _ticks(VISIT_TIME, dt)
         self._shunned: list[tuple[float, float, int]] = []  # (x, y [m], until tick)
+        self._front = self._rows_in_front(skills, destination)
         self.item = item
         self.source = source
         self.destination = destination
@@ -233,12 +239,16 @@ class Collect:
             return self._discard()
         if self._since == 1 or self._since % self._look_seek == 0:
             # Only bricks at the source count: those already delivered to a row (seen from the
-            # field) must not keep the robot seeking for bricks that are not there.
+            # field) must not keep the robot seeking for bricks that are not there. A brick in
+            # a row in front of the destination comes first (it blocks the way; module doc).
             where = None if self.source == FIELD else self.source
+            seen_now = s.visible_bricks(None if self._front else self.item)
             takeable = [
+                b for b in seen_now if b.area in self._front and not self._is_shunned(b.x, b.y)
+            ] or [
                 b
-                for b in s.visible_bricks(self.item)
-                if b.area == where and not self._is_shunned(b.x, b.y)
+                for b in seen_now
+                if b.colour == self.item and b.area == where and not self._is_shunned(b.x, b.y)
             ]
             if takeable:
                 seen = takeable[0]
@@ -323,7 +333,7 @@ class Collect:
     def _approach(self) -> Status:
         s = self.skills
         if self._since % self._look == 0 and not any(
-            b.handle == self._handle for b in s.visible_bricks(self.item)
+            b.handle == self._handle for b in s.visible_bricks(None if self._front else self.item)
         ):
             x, y, _ = s.pose()
             if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
@@ -434,6 +444,33 @@ class Collect:
         return Status.RUNNING
 
     # --------------------------------------------------------------- helpers
+
+    @staticmethod
+    def _rows_in_front(skills: Skills, destination: str) -> frozenset[str]:
+        """Areas between ``destination`` and the field: nearer the field's centre along the
+        line from the destination's centre to it, overlapping the destination's span across
+        that line. Empty for the field as destination."""
+        if destination == FIELD:
+            return frozenset()
+        dest = skills.region(destination)
+        field = np.asarray(skills.region(FIELD).center)
+        centre = np.asarray(dest.center)
+        normal = field - centre
+        normal /= max(float(np.hypot(*normal)), 1e-9)
+        across = np.array([-normal[1], normal[0]])
+        half = float(np.abs(across) @ (np.asarray(dest.size) / 2))
+        out = []
+        for name in skills.areas():
+            if name == destination:
+                continue
+            area = skills.region(name)
+            offset = np.asarray(area.center) - centre
+            ahead = float(offset @ normal)
+            side = abs(float(offset @ across))
+            reach = half + float(np.abs(across) @ (np.asarray(area.size) / 2))
+            if 0.0 < ahead < float(np.hypot(*(field - centre))) and side < reach:
+                out.append(name)
+        return frozenset(out)
 
     def _is_shunned(self, x: float, y: float) -> bool:
         """Whether (x, y) [m] is a brick recently failed to pick (expired entries dropped)."""

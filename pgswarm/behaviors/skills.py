@@ -132,6 +132,10 @@ class Skills(Protocol):
         """
         ...
 
+    def areas(self) -> tuple[str, ...]:
+        """Names of the map's areas, in the layout's order."""
+        ...
+
     def slots(self, area: str) -> np.ndarray:
         """(capacity, 2) slot centres of an area [m], from the robot's map."""
         ...

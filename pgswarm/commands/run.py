@@ -57,7 +57,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--perception",
         default="oracle",
-        help="twin only: perception level (default oracle: ground truth through named accessors)",
+        help=(
+            "twin only: oracle (default; ground truth through named accessors) or camera "
+            "(rendered RGB-D: AprilTag localisation, brick detector, ~15x slower)"
+        ),
     )
     p.add_argument("--agents", type=int, default=None, help="number of agents (layout default)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")

@@ -833,6 +833,10 @@ class FlatRobot:
         w = self._world
         return w._regions[w.region_names[w._region_index(name)]]
 
+    def areas(self) -> tuple[str, ...]:
+        """Names of the layout's areas, in its order."""
+        return self._world.layout.area_order
+
     def slots(self, area: str) -> np.ndarray:
         """(capacity, 2) slot centres of an area [m]."""
         return self._world._slots[self._world._check_area(area)]

@@ -13,8 +13,10 @@ Perception (named, recorded in :attr:`TwinWorld.perception` and every RobotSkill
 
 - ``oracle``: ground truth through the TwinRobot's explicitly named accessors
   (``oracle_pose``, ``oracle_brick``), for large swarms and first physics runs;
-- ``camera``: pose from the PoseFilter with tag fixes and bricks from the detector. Not wired
-  yet: the detector has no trained weights in the repository, so it raises ConfigError.
+- ``camera``: the robot's own camera (:mod:`pgswarm.sim.camera_perception`): pose from wheel
+  odometry fused with AprilTag fixes, bricks from the shipped detector and depth, picks aimed
+  by the grasp estimator; one detector is loaded and shared by the robots. About 15x slower
+  in wall time than ``oracle`` (rendering and detection).
 
 Grasping is physics only (friction holds the brick; nothing is attached).
 
@@ -44,8 +46,10 @@ from pgswarm.sim.twin_robot import TwinRobot, step_robots
 from pgswarm.skills import (
     PERCEPTION_LEVELS,
     BrickObservation,
+    BrickSource,
     DriveConfig,
     NeighbourTable,
+    PoseSource,
     RobotSkills,
     SkillsConfig,
 )
@@ -144,12 +148,6 @@ class TwinWorld:
                 f"unknown perception '{perception}'; levels: {choices(PERCEPTION_LEVELS)}",
                 key="perception",
             )
-        if perception == "camera":
-            raise ConfigError(
-                "perception 'camera' is not wired in the twin world yet: the brick detector has "
-                "no trained weights in pgswarm/perception/detector/weights; use 'oracle'",
-                key="perception",
-            )
         if not (math.isfinite(control_period) and control_period > 0):
             raise ConfigError(
                 f"control_period must be a positive number [s], got {control_period!r}",
@@ -167,6 +165,11 @@ class TwinWorld:
         self.deliveries: list[Delivery] = []
         self._brick_names = list(self.scene.bricks)
         kin = ArmKinematics()
+        detector = None
+        if perception == "camera":
+            from pgswarm.sim.camera_perception import camera_sources, load_detector
+
+            detector = load_detector()
         self.robots: dict[str, TwinRobot] = {}
         self.skills: dict[str, RobotSkills] = {}
         self._tables: dict[str, NeighbourTable] = {}
@@ -179,11 +182,17 @@ class TwinWorld:
             table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
             self.robots[name] = robot
             self._tables[name] = table
+            pose: PoseSource
+            bricks_seen: BrickSource
+            if detector is not None:
+                pose, bricks_seen = camera_sources(robot, layout, detector)
+            else:
+                pose, bricks_seen = OraclePose(robot), OracleBricks(robot, self._brick_names)
             self.skills[name] = RobotSkills(
                 robot,
                 layout,
-                OraclePose(robot),
-                OracleBricks(robot, self._brick_names),
+                pose,
+                bricks_seen,
                 table,
                 np.random.default_rng([seed, i]),
                 dt=self.dt,

@@ -452,6 +452,10 @@ class RobotSkills:
             )
         return self._regions[name]
 
+    def areas(self) -> tuple[str, ...]:
+        """Names of the layout's areas, in its order."""
+        return self.layout.area_order
+
     def slots(self, area: str) -> np.ndarray:
         """(capacity, 2) slot centres of an area [m]."""
         if area not in self._slots:
@@ -498,6 +502,22 @@ class RobotSkills:
         self.log.append((round(self.robot.time(), 3), event, detail))
 
     def _boxes(self) -> list[Box]:
+        """The rows seen holding a brick, grown by ``row_margin``, as forbidden boxes. A row
+        whose slots are all within sense range and which holds no brick now is free again (a
+        brick shoved into it may have been taken out)."""
+        if self._filled:
+            x, y, _ = self.pose()
+            cfg = self.config
+            occupied = {
+                self._area_of(ob.x, ob.y) for ob in self.bricks.observe() if ob.z <= cfg.floor_z_max
+            }
+            for name in list(self._filled):
+                slots = self._slots[name]
+                in_range = bool(
+                    np.all(np.hypot(slots[:, 0] - x, slots[:, 1] - y) <= cfg.sense_range)
+                )
+                if in_range and name not in occupied:
+                    del self._filled[name]
         m = self.config.row_margin
         out = []
         for name in self.layout.area_order:
@@ -566,7 +586,10 @@ class RobotSkills:
             row = self._area_of(seen.x, seen.y)
             if row is not None:
                 docked, normal = row, self._row_normal(self.layout.areas[row])
-            elif (wall := self._wall_near(seen.x, seen.y)) is not None:
+            elif (wall := self._wall_near(seen.x, seen.y)) is not None and not on_its_side(
+                seen.local
+            ):
+                # (one on its side needs its long side across the fingers: the approach)
                 docked, normal = "the wall", wall
         if seen is not None and normal is not None:
             if self.holding() is None:

@@ -29,8 +29,9 @@ def layout():
 def test_perception_levels_are_named_and_checked(layout) -> None:
     with pytest.raises(ConfigError, match="oracle"):
         TwinWorld(layout, robots=1, bricks={}, perception="lidar")
-    with pytest.raises(ConfigError, match="camera"):
-        TwinWorld(layout, robots=1, bricks={}, perception="camera")
+    camera = TwinWorld(layout, robots=2, bricks={}, perception="camera")
+    assert camera.perception == "camera"
+    assert all(s.perception == "camera" for s in camera.skills.values())
     world = TwinWorld(layout, robots=2, bricks={"red": 1}, seed=0)
     assert world.perception == "oracle"
     assert all(s.perception == "oracle" for s in world.skills.values())
