@@ -26,6 +26,20 @@ def layout():
     return load_scenario("brick_layering").layout("physical")
 
 
+def collect_in(
+    world: TwinWorld, item: str, source: str, destination: str, n: int, budget: float, seed: int
+) -> int:
+    """Run r0's collect(item, source, destination) until n successes or ``budget`` simulated
+    seconds; returns the successes."""
+    collect = Collect(world.robot("r0"), item, source, destination, np.random.default_rng(seed))
+    done = 0
+    while world.time < budget and done < n:
+        if collect.tick() is Status.SUCCESS:
+            done += 1
+        world.step()
+    return done
+
+
 def test_perception_levels_are_named_and_checked(layout) -> None:
     with pytest.raises(ConfigError, match="oracle"):
         TwinWorld(layout, robots=1, bricks={}, perception="lidar")
@@ -164,12 +178,7 @@ def test_go_to_pose_docking_accuracy_in_physics(layout) -> None:
 def _collect_one(layout, seed: int) -> tuple[TwinWorld, int, list]:
     world = TwinWorld(layout, robots=1, bricks={"red": 1, "yellow": 1}, seed=seed)
     skills = world.robot("r0")
-    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(seed))
-    delivered = 0
-    while world.time < 90.0 and delivered < 1:
-        if collect.tick() is Status.SUCCESS:
-            delivered += 1
-        world.step()
+    delivered = collect_in(world, "red", "field", "area1", 1, 90.0, seed)
     return world, delivered, list(skills.log)
 
 
@@ -203,12 +212,7 @@ def test_one_robot_collects_four_red_bricks_into_area1(layout) -> None:
     """The headline: collect(red, field, area1) for the 4-slot area, physics grasping."""
     world = TwinWorld(layout, robots=1, seed=2)
     skills = world.robot("r0")
-    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(2))
-    delivered = 0
-    while world.time < 300.0 and delivered < 4:
-        if collect.tick() is Status.SUCCESS:
-            delivered += 1
-        world.step()
+    delivered = collect_in(world, "red", "field", "area1", 4, 300.0, 2)
     assert delivered == 4, skills.log
     assert world.area_counts()[("area1", "red")] == 4
 
@@ -222,12 +226,7 @@ def test_one_robot_empties_area1_back_into_the_field(layout) -> None:
         world.set_brick(handle, float(x), float(y), 0.0)
     assert world.area_counts()[("area1", "red")] == 4
     skills = world.robot("r0")
-    collect = Collect(skills, "red", "area1", "field", np.random.default_rng(1))
-    removed = 0
-    while world.time < 300.0 and removed < 4:
-        if collect.tick() is Status.SUCCESS:
-            removed += 1
-        world.step()
+    removed = collect_in(world, "red", "area1", "field", 4, 300.0, 1)
     assert removed == 4, skills.log
     assert world.area_counts()[("area1", "red")] == 0
     for handle in red:
@@ -249,12 +248,7 @@ def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> 
     for _ in range(10):
         world.step()
     skills = world.robot("r0")
-    collect = Collect(skills, "red", "field", "area1", np.random.default_rng(0))
-    delivered = 0
-    while world.time < 120.0 and delivered < 1:
-        if collect.tick() is Status.SUCCESS:
-            delivered += 1
-        world.step()
+    delivered = collect_in(world, "red", "field", "area1", 1, 120.0, 0)
     assert delivered == 1, skills.log
     assert world.area_counts()[("area1", "red")] == 1
     assert "width 63.6 mm" in next(d for _, e, d in skills.log if e == "picked")
@@ -269,12 +263,7 @@ def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
     world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=2)
     world.set_brick(0, -layout.arena[0] / 2 + 0.016, 0.195, 0.0)
     skills = world.robot("r0")
-    collect = Collect(skills, "green", "field", "area3", np.random.default_rng(0))
-    delivered = 0
-    while world.time < 90.0 and delivered < 1:
-        if collect.tick() is Status.SUCCESS:
-            delivered += 1
-        world.step()
+    delivered = collect_in(world, "green", "field", "area3", 1, 90.0, 0)
     assert delivered == 1, skills.log
     assert "from the wall" in next(d for _, e, d in skills.log if e == "picked")
     assert world.area_counts()[("area3", "green")] == 1
