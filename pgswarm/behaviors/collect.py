@@ -169,6 +169,7 @@ class Collect:
         self._slot = -1
         self._entry: tuple[float, float] | None = None
         self._discard_point: tuple[float, float] | None = None
+        self._dropping = False  # a put_down in progress (DISCARD)
         self._last_seen = 0  # behaviour tick at which a brick of the item was last seen
         self._wait_at = (0.0, 0.0)
         self._observed = 0
@@ -220,6 +221,7 @@ class Collect:
     def stop(self) -> None:
         """The executive stops this behaviour: halt, keeping any carried brick (module doc)."""
         self.skills.halt()
+        self._dropping = False
         self._go(Phase.SEEK)
 
     # ---------------------------------------------------------------- phases
@@ -352,6 +354,10 @@ class Collect:
         if result is Status.RUNNING:
             return Status.RUNNING
         if result is Status.SUCCESS:
+            if self.skills.holding() != self.item:  # a stray taken out of a row in front
+                self._discard_point = None
+                self._go(Phase.DISCARD)
+                return Status.RUNNING
             return self._start_delivery()
         if self.skills.holding() is None:
             # Could not take it (crowded, out of reach, slipped): pass it over for a while.
@@ -429,16 +435,25 @@ class Collect:
 
     def _discard(self) -> Status:
         s = self.skills
+        if self._dropping:
+            # put_down is multi-tick (a twin arm): keep calling it, no motion skill between.
+            result = s.put_down()
+            if result is Status.RUNNING:
+                return Status.RUNNING
+            self._dropping = False
+            self._discard_point = None
+            if result is Status.SUCCESS or s.holding() is None:
+                self._go(Phase.SEEK)
+            return Status.RUNNING
         if s.holding() is None:
             self._go(Phase.SEEK)
             return Status.RUNNING
         if self._discard_point is None:
             self._discard_point = self._field_point()
         if s.drive_to(*self._discard_point, tolerance=0.2) is Status.SUCCESS:
-            if s.put_down() is Status.SUCCESS:
-                self._discard_point = None
-                self._go(Phase.SEEK)
-        elif self._since > self._deliver_patience:
+            self._dropping = True
+            return self._discard()
+        if self._since > self._deliver_patience:
             self._discard_point = None
             self._since = 0
         return Status.RUNNING

@@ -8,7 +8,7 @@ import pytest
 from pgswarm.behaviors import Collect, Phase, Status, behavior_names, make_factory
 from pgswarm.errors import ConfigError
 from pgswarm.flat import FlatWorld
-from pgswarm.scenario import Area, Layout, Region
+from pgswarm.scenario import Area, Layout, Region, load_scenario
 
 
 def tiny_layout(red: int = 3, green: int = 2, capacity: int = 3) -> Layout:
@@ -229,3 +229,18 @@ def test_a_brick_lost_while_placing_sends_the_robot_back_to_seek() -> None:
             break
     assert robot.lost, "the robot never tried to place"
     assert b.phase is Phase.SEEK  # not stuck delivering with empty hands
+
+
+def test_rows_in_front_of_the_destination_are_the_ones_nearer_the_field() -> None:
+    layout = load_scenario("brick_layering").layout("physical")
+    robot = FlatWorld(layout, seed=0).add_agent("a")
+    fronts = {
+        area: Collect(robot, "red", "field", area, np.random.default_rng(0))._front
+        for area in layout.area_order
+    }
+    assert fronts == {
+        "area1": {"area2", "area3", "area4"},
+        "area2": {"area3", "area4"},
+        "area3": {"area4"},
+        "area4": set(),
+    }

@@ -270,6 +270,23 @@ def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
     assert not world.scene.warnings()
 
 
+def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> None:
+    """A green brick shoved into area3 blocks the way to area1 (the base stands over area3 to
+    place there): the robot filling area1 takes it out to the field first, then delivers."""
+    world = TwinWorld(layout, robots=1, bricks={"red": 1, "green": 1}, seed=3)
+    green = world.brick_handles("green")[0]
+    world.set_brick(green, *layout.areas["area3"].slots()[1], 0.3)
+    assert world.area_counts()[("area3", "green")] == 1
+    delivered = collect_in(world, "red", "field", "area1", 1, 200.0, 3)
+    assert delivered == 1, world.robot("r0").log
+    assert world.area_counts()[("area3", "green")] == 0
+    assert world.area_counts()[("area1", "red")] == 1
+    xy = world.scene.brick_pose(world._brick_names[green])[:2]
+    assert bool(layout.field.contains(xy))
+    events = [e for _, e, _ in world.robot("r0").log]
+    assert events[:2] == ["picked", "put_down"]  # the stray first, not a delivery
+
+
 @pytest.mark.slow
 def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     layout = load_scenario("brick_layering").layout("large")
