@@ -16,8 +16,12 @@ COMMANDS: tuple[str, ...] = ("bench", "demo", "detector", "perception", "plan", 
 EXIT_BAD_INPUT = 1
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand registered."""
+def build_parser(commands: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
+    """The argument parser with the subcommands ``commands`` (default: all) registered.
+
+    Registering imports each subcommand module; those import only light modules at import time
+    (heavy ones such as torch and mujoco inside ``func``).
+    """
     parser = argparse.ArgumentParser(
         prog="pgswarm",
         description=(
@@ -28,7 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"pgswarm {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMANDS:
+    for name in commands:
         module = importlib.import_module(f"pgswarm.commands.{name}")
         module.register(subparsers)
     return parser
@@ -36,8 +40,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    args_list = sys.argv[1:] if argv is None else list(argv)
+    if args_list[:1] == ["--version"]:
+        # argparse acts on a leading --version before anything after it, so the subcommands
+        # are not needed: print the version and exit without importing them.
+        build_parser(commands=()).parse_args(args_list)
+    # `pgswarm COMMAND ...` parses the same with only COMMAND registered (its usage, help and
+    # errors are its own subparser's), so the other subcommand modules are not imported.
+    commands = args_list[:1] if args_list[:1] and args_list[0] in COMMANDS else COMMANDS
+    parser = build_parser(commands)
+    args = parser.parse_args(args_list)
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT

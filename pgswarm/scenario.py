@@ -191,7 +191,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not path.is_file():
         raise ConfigError("scenario.yaml is missing", path)
     try:
-        raw = yaml.safe_load(path.read_text())
+        # libyaml's safe loader when PyYAML has it: the same documents, ~7x faster to parse.
+        raw = yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except yaml.YAMLError as exc:
         raise ConfigError(f"not valid YAML: {exc}", path) from exc
     reader = _Reader(path)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -44,3 +45,71 @@ def test_console_entry_point_runs() -> None:
         [sys.executable, "-m", "pgswarm.cli", "--version"], capture_output=True, text=True
     )
     assert out.returncode == 0 and __version__ in out.stdout
+
+
+# Modules the light commands must not import: the detector's torch, the twin's mujoco, and the
+# perception and grasp stacks (cv2, pupil_apriltags, mink, dm_control).
+HEAVY = ("torch", "mujoco", "cv2", "mink", "dm_control", "pupil_apriltags")
+
+_IMPORTS_SCRIPT = """
+import contextlib, io, sys
+from pgswarm.cli import main
+out = io.StringIO()
+with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
+    code = main(sys.argv[1:-1])
+    if code != 0:
+        raise SystemExit(f"main{sys.argv[1:-1]} returned {code}: {out.getvalue()}")
+    with contextlib.suppress(SystemExit):
+        main(["--help"])
+heavy = sys.argv[-1].split(",")
+print(",".join(sorted(m for m in heavy if m in sys.modules)))
+"""
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["plan", "--scenario", "brick_layering"],
+        ["plan", "scenarios/brick_layering/domain.pddl", "scenarios/brick_layering/problem.pddl"],
+    ],
+)
+def test_plan_and_help_import_nothing_heavy(argv: list[str]) -> None:
+    """A fresh process that imports the CLI, plans and prints help has none of HEAVY loaded."""
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run(
+        [sys.executable, "-c", _IMPORTS_SCRIPT, *argv, ",".join(HEAVY)],
+        capture_output=True,
+        text=True,
+        cwd=root,
+    )
+    assert out.returncode == 0, out.stderr
+    loaded = out.stdout.strip()
+    assert not loaded, f"`pgswarm {' '.join(argv)}` and --help imported heavy modules: {loaded}"
+
+
+def test_version_registers_no_subcommand() -> None:
+    """``--version`` answers without importing the subcommand modules."""
+    script = (
+        "import contextlib, sys\n"
+        "from pgswarm.cli import main\n"
+        "with contextlib.suppress(SystemExit):\n"
+        "    main(['--version'])\n"
+        "print(sorted(m for m in sys.modules if m.startswith('pgswarm.commands.')))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == [f"pgswarm {__version__}", "[]"]
+
+
+def test_a_subcommand_imports_only_its_own_module() -> None:
+    """``pgswarm plan ...`` registers ``plan`` alone; the other command modules stay unloaded."""
+    script = (
+        "import contextlib, io, sys\n"
+        "from pgswarm.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    assert main(['plan', '--scenario', 'brick_layering']) == 0\n"
+        "print(sorted(m for m in sys.modules if m.startswith('pgswarm.commands.')))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "['pgswarm.commands.plan']"

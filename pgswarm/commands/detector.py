@@ -17,7 +17,7 @@ import sys
 import time
 from pathlib import Path
 
-from pgswarm.perception.detector.model import SHIPPED_WEIGHTS
+from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = ["DEFAULT_WEIGHTS", "register"]
 

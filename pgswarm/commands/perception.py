@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
+
 __all__ = [
     "BrickRecord",
     "LocalizationRecord",
@@ -36,10 +38,6 @@ __all__ = [
     "measure_localization",
     "register",
 ]
-
-SHIPPED_WEIGHTS = (
-    Path(__file__).resolve().parents[1] / "perception/detector/weights/brick_detector.pt"
-)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -1,13 +1,18 @@
 """Perception shared by the twin and real robots: it sees images and camera models, never their source."""
 
-from pgswarm.perception.apriltag import TagDetection, TagDetector
-from pgswarm.perception.camera import CameraIntrinsics
-from pgswarm.perception.extrinsics import camera_in_robot, robot_pose_from_camera
-from pgswarm.perception.localization import LocalizationConfig, PoseFilter, relative_motion
-from pgswarm.perception.oracle import NoiseModel, OraclePerception
-from pgswarm.perception.pipeline import PerceptionPipeline, PerceptionTick
-from pgswarm.perception.tag_map import TagMap, tag_corners_world
-from pgswarm.perception.tag_pose import CameraPoseEstimate, estimate_camera_pose
+from typing import TYPE_CHECKING
+
+from pgswarm._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from pgswarm.perception.apriltag import TagDetection, TagDetector
+    from pgswarm.perception.camera import CameraIntrinsics
+    from pgswarm.perception.extrinsics import camera_in_robot, robot_pose_from_camera
+    from pgswarm.perception.localization import LocalizationConfig, PoseFilter, relative_motion
+    from pgswarm.perception.oracle import NoiseModel, OraclePerception
+    from pgswarm.perception.pipeline import PerceptionPipeline, PerceptionTick
+    from pgswarm.perception.tag_map import TagMap, tag_corners_world
+    from pgswarm.perception.tag_pose import CameraPoseEstimate, estimate_camera_pose
 
 __all__ = [
     "CameraIntrinsics",
@@ -27,3 +32,27 @@ __all__ = [
     "robot_pose_from_camera",
     "tag_corners_world",
 ]
+
+# Public name -> the submodule that defines it, imported on first use (PEP 562), so that
+# importing this package (or a light submodule of it) stays cheap.
+_EXPORTS: dict[str, str] = {
+    "CameraIntrinsics": "pgswarm.perception.camera",
+    "CameraPoseEstimate": "pgswarm.perception.tag_pose",
+    "LocalizationConfig": "pgswarm.perception.localization",
+    "NoiseModel": "pgswarm.perception.oracle",
+    "OraclePerception": "pgswarm.perception.oracle",
+    "PerceptionPipeline": "pgswarm.perception.pipeline",
+    "PerceptionTick": "pgswarm.perception.pipeline",
+    "PoseFilter": "pgswarm.perception.localization",
+    "TagDetection": "pgswarm.perception.apriltag",
+    "TagDetector": "pgswarm.perception.apriltag",
+    "TagMap": "pgswarm.perception.tag_map",
+    "camera_in_robot": "pgswarm.perception.extrinsics",
+    "estimate_camera_pose": "pgswarm.perception.tag_pose",
+    "relative_motion": "pgswarm.perception.localization",
+    "robot_pose_from_camera": "pgswarm.perception.extrinsics",
+    "tag_corners_world": "pgswarm.perception.tag_map",
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

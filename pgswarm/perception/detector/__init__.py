@@ -3,14 +3,15 @@
 Classes are the four Duplo colours; boxes are axis-aligned in pixels (x0, y0, x1, y1).
 """
 
-from pgswarm.perception.detector.boxes import Detection, box_iou, nms
-from pgswarm.perception.detector.metrics import average_precision, mean_average_precision
-from pgswarm.perception.detector.model import (
-    CLASSES,
-    SHIPPED_WEIGHTS,
-    BrickDetector,
-    DetectorConfig,
-)
+from typing import TYPE_CHECKING
+
+from pgswarm._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from pgswarm.perception.detector.boxes import Detection, box_iou, nms
+    from pgswarm.perception.detector.metrics import average_precision, mean_average_precision
+    from pgswarm.perception.detector.model import CLASSES, BrickDetector, DetectorConfig
+    from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = [
     "CLASSES",
@@ -23,3 +24,20 @@ __all__ = [
     "mean_average_precision",
     "nms",
 ]
+
+# Public name -> the submodule that defines it, imported on first use (PEP 562), so that
+# importing this package (or a light submodule of it) stays cheap.
+_EXPORTS: dict[str, str] = {
+    "CLASSES": "pgswarm.perception.detector.model",
+    "SHIPPED_WEIGHTS": "pgswarm.perception.detector.shipped",
+    "BrickDetector": "pgswarm.perception.detector.model",
+    "Detection": "pgswarm.perception.detector.boxes",
+    "DetectorConfig": "pgswarm.perception.detector.model",
+    "average_precision": "pgswarm.perception.detector.metrics",
+    "box_iou": "pgswarm.perception.detector.boxes",
+    "mean_average_precision": "pgswarm.perception.detector.metrics",
+    "nms": "pgswarm.perception.detector.boxes",
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -18,12 +18,11 @@ from torch import nn
 
 from pgswarm.errors import PgswarmError
 from pgswarm.perception.detector.boxes import Detection, nms
+from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = ["CLASSES", "SHIPPED_WEIGHTS", "BrickDetector", "DetectorConfig", "decode"]
 
 CLASSES = ("red", "yellow", "green", "white")
-SHIPPED_WEIGHTS = Path(__file__).resolve().parent / "weights" / "brick_detector.pt"
-"""The trained weights that ship with pgswarm (provenance in weights/README.md)."""
 
 
 @dataclass(frozen=True)
