@@ -38,8 +38,8 @@ def one(job: tuple[int, float, int]) -> dict[str, Any]:
     import numpy as np
     import torch
 
-    from pgswarm.behaviors.base import Status
     from pgswarm.behaviors.collect import Collect
+    from pgswarm.core.status import Status
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.twin_world import TwinWorld
 
@@ -65,7 +65,9 @@ def one(job: tuple[int, float, int]) -> dict[str, Any]:
             errors.append((math.hypot(tx - ex, ty - ey), dyaw))
     wall = time.perf_counter() - wall
     world.robots["r0"].close()
-    events = Counter(e for _, e, _ in skills.log if e not in ("picked", "placed", "put_down"))
+    events = Counter(
+        e.kind for e in skills.events if e.kind not in ("picked", "placed", "put_down")
+    )
     err = np.array(errors).reshape(-1, 2)
     return {
         "seed": seed,

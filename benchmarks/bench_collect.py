@@ -33,8 +33,8 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
     """Run one (task, seed, budget [s]); the outcome as a dict."""
     import numpy as np
 
-    from pgswarm.behaviors.base import Status
     from pgswarm.behaviors.collect import Collect
+    from pgswarm.core.status import Status
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.twin_world import TwinWorld
 
@@ -62,7 +62,9 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
     pushed = sum(float(np.hypot(*(end[h] - start[h]))) > 0.05 for h in others)
     grown = (layout.field.low - 0.15, layout.field.high + 0.15)
     strayed = sum(not bool(np.all((grown[0] <= end[h]) & (end[h] <= grown[1]))) for h in others)
-    events = Counter(e for _, e, _ in skills.log if e not in ("picked", "placed", "put_down"))
+    events = Counter(
+        e.kind for e in skills.events if e.kind not in ("picked", "placed", "put_down")
+    )
     return {
         "task": task,
         "seed": seed,

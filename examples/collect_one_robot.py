@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
 from pgswarm.behaviors.collect import Collect
+from pgswarm.core.status import Status
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.twin_world import TwinWorld
 
@@ -53,9 +53,10 @@ def main(argv: list[str] | None = None) -> int:
         if collect.tick() is Status.SUCCESS:
             delivered += 1
         world.step()
-        for t, event, detail in skills.log[logged:]:
-            print(f"{t:8.2f} s  {event:<12} {detail}")
-        logged = len(skills.log)
+        for e in skills.events[logged:]:
+            where = f"{e.area}[{e.slot}]" if e.slot is not None else (e.area or "")
+            print(f"{e.time:8.2f} s  {e.kind:<12} {e.colour or ''} {where} {e.detail}")
+        logged = len(skills.events)
         if collect.phase is not phase:
             phase = collect.phase
             x, y, _ = world.pose_of("r0")

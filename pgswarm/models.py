@@ -40,7 +40,7 @@ __all__ = [
     "wheel_speeds",
 ]
 
-MODELS_DIR: Path = Path(__file__).resolve().parents[2] / "models"
+MODELS_DIR: Path = Path(__file__).resolve().parents[1] / "models"
 """The repository's ``models/`` folder (one sub-folder per asset)."""
 
 ROBOT_XML: Path = MODELS_DIR / "locobot_px100" / "locobot_px100.xml"

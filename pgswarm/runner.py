@@ -1,10 +1,12 @@
 """The one module that wires a run: world, one executive Agent per robot, radio, sensor, events.
 
-:func:`run` builds the world from a scenario layout, an :class:`pgswarm.executive.Agent` per
-robot (its behaviours bound to that robot's skills), the simulated radio and the run's event log,
-then ticks them until every agent is done (or a tick limit) and returns a :class:`RunResult`.
-Per tick: scheduled events, external sensor report, every agent's tick (in index order), one
-world step, radio delivery.
+:func:`run` is three steps: :func:`build` makes the world from a scenario layout (any
+:class:`pgswarm.world.World`), an :class:`pgswarm.executive.Agent` per robot (its behaviours
+bound to that robot's skills), the simulated radio and the run's event hooks; :func:`loop`
+ticks them until every agent is done and no event is still due (or a tick limit); and
+:func:`summarise` turns the run into a :class:`RunResult`. Per tick: every event hook's
+``before_tick``, every agent's tick (in the order the agents joined), one world step, radio
+delivery.
 
 Events (``--events``; several may be given, comma-separated or repeated):
 
@@ -27,12 +29,11 @@ Events (``--events``; several may be given, comma-separated or repeated):
 A removed robot's agent is stopped first (its behaviour halts the robot), and its carried brick
 is put back in the field (as an operator would).
 
-Worlds: ``flat`` (the fast 2D world, ticks of 0.2 s) and ``twin`` (the MuJoCo twin: LoCoBots
-with physics grasping, ticks of the 50 ms control period, perception ``oracle`` or
-``camera``). Event ticks
-and delays count the world's ticks; the sensor's period (1 s) and a notification's patience
-(40 s) are times. The twin builds its robots once, so it refuses events that add agents
-(``churn``, ``agents+N``); removals park the robot off the arena.
+Event ticks and delays count the world's ticks (:attr:`pgswarm.world.World.dt`: 0.2 s in the
+flat world, the 50 ms control period in the twin); the sensor's period (1 s) and a
+notification's patience (40 s) are times. A world that cannot add robots during a run
+(:attr:`pgswarm.world.World.can_add_robots`, the twin today) refuses events that add agents
+before the run starts.
 """
 
 from __future__ import annotations
@@ -43,39 +44,45 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Literal
 
 import numpy as np
 
 from pgswarm.behaviors.base import Behavior, BehaviorFactory, Status
 from pgswarm.behaviors.registry import make_factory
-from pgswarm.behaviors.skills import FIELD
 from pgswarm.comms import Radio, SensorReading
+from pgswarm.core.skills import FIELD
 from pgswarm.errors import ConfigError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
-from pgswarm.flat import FlatWorld
-from pgswarm.scenario import BRICK_COLORS, Scenario, load_scenario
-
-if TYPE_CHECKING:  # the twin imports MuJoCo; only twin runs load it
-    from pgswarm.sim.twin_world import TwinWorld
-
-    World = FlatWorld | TwinWorld
+from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario
+from pgswarm.world import World
 
 __all__ = [
     "EVENT_FORMS",
+    "PERCEPTION_LEVELS",
     "WORLDS",
     "ChurnEvent",
     "CountEvent",
+    "EventHook",
+    "Perception",
     "RemoveEvent",
     "RunOptions",
     "RunResult",
+    "WorldName",
+    "build",
     "default_json_path",
+    "loop",
     "parse_events",
     "prepare_scenario",
     "run",
+    "summarise",
 ]
 
-WORLDS = ("flat", "twin")
+WorldName = Literal["flat", "twin"]
+WORLDS: tuple[WorldName, ...] = ("flat", "twin")
+Perception = Literal["oracle", "camera"]
+PERCEPTION_LEVELS: tuple[Perception, ...] = ("oracle", "camera")
+"""Perception levels a twin run offers (the flat world has no perception to choose)."""
 EVENT_FORMS = (
     "remove-COLOUR@stepK[+D]",
     "remove-COLOUR@tickT[+D]",
@@ -87,13 +94,13 @@ NOTIFY_PATIENCE = 40.0
 """How long a due sensor notification waits for an agent in range before the run may end [s]."""
 SENSOR_PERIOD = 1.0
 """Once switched on, the external sensor reports fresh counts this often [s]."""
-PERCEPTION_LEVELS = ("oracle", "camera")
-"""Perception levels a twin run offers (the flat world has no perception to choose)."""
+DEFAULT_PERIOD = 500
+"""Deliveries are counted per period of this many ticks when no churn event sets the period."""
 LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe")
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""
 
 
-# ---------------------------------------------------------------------------------- events
+# ----------------------------------------------------------------------------- event specs
 
 
 @dataclass(frozen=True)
@@ -175,40 +182,55 @@ def parse_events(specs: Sequence[str]) -> tuple[Event, ...]:
     return tuple(out)
 
 
+def _adds(event: Event) -> bool:
+    """Whether the event may add agents."""
+    return isinstance(event, ChurnEvent) or (isinstance(event, CountEvent) and event.delta > 0)
+
+
 # --------------------------------------------------------------------------------- options
 
 
 @dataclass(frozen=True)
 class RunOptions:
-    """Everything that defines a run (with the scenario); recorded in the result.
-
-    layout: None for 'large' in the flat world when the scenario has it (the paper's simulation
-    sizes), else (and in the twin) the scenario's default; perception: the twin's perception
-    level (one of PERCEPTION_LEVELS; ignored by the flat world); agents: None for the layout's robot count;
-    bricks_per_area: None for the layout's sizes, else every area holds K and there are K bricks
-    of each colour; max_ticks: give up after this many ticks; radio_range [m], radio_loss,
-    radio_delay [ticks]: the simulated radio; p_switch_groups: None for the executive's default;
-    sensor_window: once the external sensor has reached an agent, it keeps reporting for this
-    many ticks [ticks] (1, the default: one report, to the agents in range at that tick; None:
-    until the run ends). One report was the most reliable in 24-run trials (1 run failed; with
-    continuous reports 3 finished believing a row was complete that was not).
-    """
+    """Everything that defines a run (with the scenario); recorded in the result."""
 
     scenario: str
-    world: str = "flat"
+    """Scenario name (under scenarios/) or folder."""
+    world: WorldName = "flat"
+    """World backend: 'flat' (the fast 2D world) or 'twin' (MuJoCo LoCoBots)."""
     layout: str | None = None
+    """None for 'large' in the flat world when the scenario has it (the paper's simulation
+    sizes), else (and in the twin) the scenario's default layout."""
     agents: int | None = None
+    """Robot count at the start; None for the layout's."""
     seed: int = 0
+    """Base seed: the world, every agent, the radio and the events draw from seeds split off it."""
     bricks_per_area: int | None = None
+    """None for the layout's sizes, else every area holds K and there are K bricks a colour."""
     events: tuple[str, ...] = ()
+    """``--events`` specs (see the module doc)."""
     max_ticks: int = 100_000
+    """Give up after this many ticks."""
     radio_range: float = 1.0
+    """The simulated radio's range [m]."""
     radio_loss: float = 0.0
+    """Probability that the radio drops a message."""
     radio_delay: int = 0
+    """Radio latency [ticks]."""
     p_switch_groups: float | None = None
+    """The executive's P_switchGroups; None for its default."""
     group_assignment: str = "random"
+    """How agents pick their group in a step (see pgswarm.executive.Agent)."""
     sensor_window: int | None = 1
-    perception: str = "oracle"
+    """Once the external sensor has reached an agent it keeps reporting for this many ticks (1,
+    the default: one report, to the agents in range at that tick; None: until the run ends).
+    One report was the most reliable in 24-run trials (1 run failed; with continuous reports 3
+    finished believing a row was complete that was not)."""
+    perception: Perception = "oracle"
+    """The twin's perception level (one of PERCEPTION_LEVELS; the flat world has none)."""
+    period: int | None = None
+    """Deliveries are counted per period of this many ticks; None: the churn event's period,
+    else DEFAULT_PERIOD."""
 
 
 @dataclass
@@ -359,32 +381,32 @@ def _step_done_fn(program: SwarmProgram, k: int) -> Callable[[Mapping[tuple[str,
 
 
 class _Swarm:
-    """The run's agents, robots and ports; adds and removes them together."""
+    """The run's agents, robots and radio ports; adds and removes them together."""
 
     def __init__(self, world: World, program: SwarmProgram, radio: Radio, opts: RunOptions):
         self.world = world
-        self.prefix = "a" if isinstance(world, FlatWorld) else "r"  # the twin's robot names
         self.program = program
         self.radio = radio
         self.opts = opts
         self.log = EventLog(enabled=True)
         self.sink: list[tuple[str, str]] = []
-        self.agents: dict[str, Agent] = {}
+        self.agents: dict[str, Agent] = {}  # in the order they joined
         self.next_index = 0
         self.retired_replans = 0
+        self.rng = np.random.default_rng(np.random.SeedSequence([opts.seed, 2]))
 
-    def add(self) -> str:
+    def adopt(self, robot_id: str) -> None:
+        """Give robot ``robot_id`` of the world an agent and a radio port."""
         index = self.next_index
         self.next_index += 1
-        agent_id = f"{self.prefix}{index}"
-        robot = self.world.add_agent(agent_id)
         seq = np.random.SeedSequence([self.opts.seed, 1, index])
-        factory = _counting(make_factory(robot, int(seq.generate_state(1)[0])), self.sink)
+        skills = self.world.robot(robot_id)
+        factory = _counting(make_factory(skills, int(seq.generate_state(1)[0])), self.sink)
         kwargs: dict[str, Any] = {"group_assignment": self.opts.group_assignment}
         if self.opts.p_switch_groups is not None:
             kwargs["p_switch_groups"] = self.opts.p_switch_groups
-        self.agents[agent_id] = Agent(
-            agent_id,
+        self.agents[robot_id] = Agent(
+            robot_id,
             self.program,
             factory,
             index=index,
@@ -392,49 +414,252 @@ class _Swarm:
             log=self.log,
             **kwargs,
         )
-        self.radio.port(agent_id)
-        return agent_id
+        self.radio.port(robot_id)
 
-    def remove(self, agent_id: str) -> None:
-        agent = self.agents.pop(agent_id)
+    def add(self, n: int = 1) -> None:
+        """Bring n new robots into the world, each with an agent."""
+        for _ in range(n):
+            self.adopt(self.world.add_robot())
+
+    def remove(self, robot_id: str) -> None:
+        agent = self.agents.pop(robot_id)
         agent.stop()  # its behaviour leaves the robot safe (halted) before it leaves the world
         self.retired_replans += agent.replans
-        self.radio.remove(agent_id)
-        self.world.remove_agent(agent_id)
+        self.radio.remove(robot_id)
+        self.world.remove_robot(robot_id)
+
+    def remove_random(self, n: int) -> None:
+        """Remove n agents (at most all), each drawn uniformly from those in the run."""
+        for _ in range(min(n, len(self.agents))):
+            ids = list(self.agents)
+            self.remove(ids[int(self.rng.integers(len(ids)))])
 
 
-def run(
-    opts: RunOptions,
-    progress: Callable[[int, int, int], None] | None = None,
-) -> RunResult:
-    """Run one scenario to completion (or opts.max_ticks).
+# ----------------------------------------------------------------------------- event hooks
 
-    progress: called as progress(tick, deliveries, agents) every 100 ticks (e.g. a tqdm bar).
+
+class EventHook:
+    """A run event's lifecycle (after dm_control's composer Task hooks): ``before_tick`` runs
+    at the start of every tick, ``waiting`` holds the run open while the event still has
+    something to do, and ``after_run`` closes its record when the run ends."""
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        """Act at the start of tick ``now`` (before the agents tick)."""
+
+    def waiting(self, now: int) -> bool:
+        """Whether the run must go on for this event although every agent is done."""
+        return False
+
+    def after_run(self, run: _Run, ticks: int) -> None:
+        """The run ended after ``ticks`` ticks."""
+
+
+class _Churn(EventHook):
+    """The robustness experiment: every ``period`` ticks, one random agent more or fewer."""
+
+    def __init__(self, spec: ChurnEvent):
+        self.spec = spec
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        spec, swarm = self.spec, run.swarm
+        if now == 0 or now % spec.period != 0:
+            return
+        n = len(swarm.agents)
+        if spec.double:
+            up = n * 2 <= spec.hi and (n // 2 < spec.lo or swarm.rng.random() < 0.5)
+            target = n * 2 if up else max(spec.lo, n // 2)
+        else:
+            up = n + 1 <= spec.hi and (n - 1 < spec.lo or swarm.rng.random() < 0.5)
+            target = n + 1 if up else n - 1
+        target = min(max(target, spec.lo), spec.hi)
+        if target > n:
+            swarm.add(target - n)
+        elif target < n:
+            swarm.remove_random(n - target)
+        run.applied.append({"kind": "churn", "tick": now, "agents": len(swarm.agents)})
+
+
+class _Counts(EventHook):
+    """``agents+N@tickT`` / ``agents-N@tickT``, in tick order."""
+
+    def __init__(self, specs: Sequence[CountEvent]):
+        self.queue = sorted((e.tick, e.delta) for e in specs)
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        while self.queue and self.queue[0][0] <= now:
+            _tick, delta = self.queue.pop(0)
+            if delta > 0:
+                run.swarm.add(delta)
+            else:
+                run.swarm.remove_random(-delta)
+            run.applied.append({"kind": "agents", "tick": now, "agents": len(run.swarm.agents)})
+
+
+@dataclass
+class _PendingRemoval:
+    """One remove-COLOUR event in a run: its trigger check and what has happened so far."""
+
+    event: RemoveEvent
+    check: Callable[[Mapping[tuple[str, str], int]], bool] | None
+    """Whether the trigger step is complete in the world's counts; None for a tick trigger."""
+    fired: int | None = None
+    """The tick at which the bricks were taken out, or None."""
+    notified: int | None = None
+    """The tick of the sensor's first report after that, or None."""
+
+    def due(self, now: int) -> bool:
+        """Whether the sensor should be reporting this removal at tick ``now``."""
+        return self.fired is not None and now >= self.fired + self.event.delay
+
+
+class _Adaptability(EventHook):
+    """The remove-COLOUR events and the external sensor that reports them."""
+
+    def __init__(self, removals: list[_PendingRemoval], layout: Layout, run_dt: float):
+        assert layout.sensor is not None
+        self.removals = removals
+        self.sensor = layout.sensor
+        self.sensor_period = max(1, round(SENSOR_PERIOD / run_dt))
+        self.patience = max(1, round(NOTIFY_PATIENCE / run_dt))
+        self.sensor_on = False
+        self.delivered_seen = 0
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        world = run.world
+        changed = len(world.deliveries) != self.delivered_seen
+        self.delivered_seen = len(world.deliveries)
+        counts = None
+        window = run.opts.sensor_window
+        for p in self.removals:
+            ev = p.event
+            if p.fired is None:
+                if p.check is None:
+                    fire = now >= ev.trigger[1]
+                else:
+                    fire = changed and p.check(counts := counts or world.area_counts())
+                if fire:
+                    moved = world.remove_from_areas(ev.colour)
+                    p.fired = now
+                    counts = None
+                    run.applied.append(
+                        {
+                            "kind": "remove",
+                            "colour": ev.colour,
+                            "trigger": f"{ev.trigger[0]}{ev.trigger[1]}",
+                            "tick": now,
+                            "bricks": moved,
+                        }
+                    )
+            elif p.due(now):
+                self.sensor_on = window is None or (p.notified is None or now < p.notified + window)
+        if self.sensor_on and now % self.sensor_period == 0:
+            near = world.agents_near(self.sensor.position, self.sensor.range)
+            if near:
+                reading = SensorReading(now, world.area_counts())
+                for agent_id in near:
+                    run.swarm.agents[agent_id].sense_external(reading)
+                for p in self.removals:
+                    if p.fired is not None and p.notified is None:
+                        p.notified = now
+                        run.applied.append(
+                            {
+                                "kind": "notify",
+                                "tick": now,
+                                "agents": len(near),
+                                "of": p.event.colour,
+                            }
+                        )
+
+    def waiting(self, now: int) -> bool:
+        """A removal has yet to fire, or its notification is due and may still reach (within
+        ``patience`` ticks of becoming due)."""
+        for p in self.removals:
+            if p.fired is None:
+                return True
+            if p.notified is None and now < p.fired + p.event.delay + self.patience:
+                return True
+        return False
+
+    def after_run(self, run: _Run, ticks: int) -> None:
+        for p in self.removals:
+            if p.fired is not None and p.notified is None:
+                run.applied.append({"kind": "notify-missed", "tick": ticks, "of": p.event.colour})
+
+
+class _Periods(EventHook):
+    """Deliveries per period of ``length`` ticks, with the agent count at the period's start."""
+
+    def __init__(self, length: int, agents: int):
+        self.length = length
+        self.rows: list[dict[str, int]] = []
+        self.start, self.agents, self.base = 0, agents, 0
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        if now > 0 and now % self.length == 0:
+            delivered = len(run.swarm.sink)
+            self._close(now, delivered)
+            self.start, self.agents, self.base = now, len(run.swarm.agents), delivered
+
+    def after_run(self, run: _Run, ticks: int) -> None:
+        self._close(ticks, len(run.swarm.sink))
+
+    def _close(self, end: int, delivered: int) -> None:
+        self.rows.append(
+            {
+                "start": self.start,
+                "end": end,
+                "agents": self.agents,
+                "deliveries": delivered - self.base,
+            }
+        )
+
+
+@dataclass
+class _Run:
+    """One run being ticked: what :func:`build` made, and what the events did."""
+
+    opts: RunOptions
+    scenario: Scenario
+    layout_name: str
+    program: SwarmProgram
+    world: World
+    radio: Radio
+    swarm: _Swarm
+    hooks: list[EventHook]
+    """In the order they act each tick: agent-count events, period bookkeeping, removals."""
+    periods: _Periods
+    applied: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _make_world(opts: RunOptions, layout: Layout, robots: int, seed: int) -> World:
+    """The world backend named by ``opts.world`` with ``robots`` robots."""
+    if opts.world == "twin":
+        from pgswarm.sim.twin_world import TwinWorld  # imports MuJoCo: twin runs only
+
+        return TwinWorld(layout, robots=robots, seed=seed, perception=opts.perception)
+    from pgswarm.flat import FlatWorld
+
+    return FlatWorld(layout, seed=seed, robots=robots)
+
+
+def build(opts: RunOptions) -> _Run:
+    """Check the options and build the run: world, agents, radio, event hooks.
 
     Raises:
-        ConfigError: unknown world, layout or scenario; bad events or options.
+        ConfigError: unknown world, layout, perception or scenario; bad events or options.
     """
     if opts.world not in WORLDS:
         raise ConfigError(f"unknown world '{opts.world}'; worlds: {choices(WORLDS)}", key="--world")
+    if opts.perception not in PERCEPTION_LEVELS:
+        raise ConfigError(
+            f"unknown perception '{opts.perception}'; levels: {choices(PERCEPTION_LEVELS)}",
+            key="--perception",
+        )
     events = parse_events(opts.events)
-    twin = opts.world == "twin"
-    if twin:
-        adds = [e for e in events if isinstance(e, ChurnEvent | CountEvent) and _adds(e)]
-        if adds:
-            raise ConfigError(
-                "the twin builds its robots once and cannot add agents during a run (churn, "
-                "agents+N); use --world flat for those events",
-                key="--events",
-            )
-        if opts.perception not in PERCEPTION_LEVELS:
-            raise ConfigError(
-                f"unknown perception '{opts.perception}'; levels: {choices(PERCEPTION_LEVELS)}",
-                key="--perception",
-            )
     base = load_scenario(opts.scenario)
     layout_name = opts.layout
     if layout_name is None:
-        large = "large" in base.layouts and not twin
+        large = "large" in base.layouts and opts.world == "flat"
         layout_name = "large" if large else base.default_layout
     base.layout(layout_name)  # validates the name
     scenario = prepare_scenario(base, layout_name, opts.bricks_per_area)
@@ -452,150 +677,66 @@ def run(
             f"'{scenario.name}' has none",
             key="--events",
         )
+    pending = [
+        _PendingRemoval(e, _step_done_fn(program, e.trigger[1]) if e.trigger[0] == "step" else None)
+        for e in removes
+    ]
     world_seed = int(np.random.SeedSequence([opts.seed, 0]).generate_state(1)[0])
-    world: World
-    if twin:
-        from pgswarm.sim.twin_world import TwinWorld
-
-        world = TwinWorld(layout, robots=n_agents, seed=world_seed, perception=opts.perception)
-    else:
-        world = FlatWorld(layout, seed=world_seed)
-    sensor_period = max(1, round(SENSOR_PERIOD / world.dt))
-    notify_patience = max(1, round(NOTIFY_PATIENCE / world.dt))
+    world = _make_world(opts, layout, n_agents, world_seed)
+    if not world.can_add_robots and any(_adds(e) for e in events):
+        raise ConfigError(
+            f"the {opts.world} world cannot add agents during a run (churn, agents+N); use "
+            "--world flat for those events",
+            key="--events",
+        )
     radio = Radio(opts.radio_range, opts.radio_loss, opts.radio_delay, seed=opts.seed)
     swarm = _Swarm(world, program, radio, opts)
-    rng = np.random.default_rng(np.random.SeedSequence([opts.seed, 2]))
-    for _ in range(n_agents):
-        swarm.add()
-
+    for robot_id in world.robot_ids:
+        swarm.adopt(robot_id)
     churn = next((e for e in events if isinstance(e, ChurnEvent)), None)
-    period = churn.period if churn is not None else 500
-    counts_by_tick = sorted((e.tick, e.delta) for e in events if isinstance(e, CountEvent))
-    # Pending removals: [event, step check or None, fired tick or None, notified?]
-    pending: list[dict[str, Any]] = []
-    for e in removes:
-        check = _step_done_fn(program, e.trigger[1]) if e.trigger[0] == "step" else None
-        pending.append({"event": e, "check": check, "fired": None, "notified": None})
-    applied: list[dict[str, Any]] = []
-    periods: list[dict[str, int]] = []
-    period_start, period_agents, period_base = 0, len(swarm.agents), 0
-    delivered_seen = 0
-    sensor_on = False
+    hooks: list[EventHook] = []
+    if churn is not None:
+        hooks.append(_Churn(churn))
+    counts = [e for e in events if isinstance(e, CountEvent)]
+    if counts:
+        hooks.append(_Counts(counts))
+    length = opts.period or (churn.period if churn is not None else DEFAULT_PERIOD)
+    periods = _Periods(length, len(swarm.agents))
+    hooks.append(periods)
+    if pending:
+        hooks.append(_Adaptability(pending, layout, world.dt))
+    return _Run(opts, scenario, layout_name, program, world, radio, swarm, hooks, periods)
 
-    def remove_random(n: int, now: int) -> None:
-        for _ in range(min(n, len(swarm.agents))):
-            ids = sorted(swarm.agents, key=lambda a: int(a[1:]))
-            swarm.remove(ids[int(rng.integers(len(ids)))])
 
+def loop(run: _Run, progress: Callable[[int, int, int], None] | None = None) -> tuple[bool, int]:
+    """Tick the run until every agent is done and no event waits, or ``opts.max_ticks``.
+
+    progress: called as progress(tick, deliveries, agents) every 100 ticks.
+    Returns (completed, ticks run).
+    """
+    swarm, world, radio = run.swarm, run.world, run.radio
     now = 0
-    completed = False
-    for now in range(opts.max_ticks):
-        # Scheduled agent changes.
-        if churn is not None and now > 0 and now % churn.period == 0:
-            n = len(swarm.agents)
-            if churn.double:
-                up = n * 2 <= churn.hi and (n // 2 < churn.lo or rng.random() < 0.5)
-                target = n * 2 if up else max(churn.lo, n // 2)
-            else:
-                up = n + 1 <= churn.hi and (n - 1 < churn.lo or rng.random() < 0.5)
-                target = n + 1 if up else n - 1
-            target = min(max(target, churn.lo), churn.hi)
-            if target > n:
-                for _ in range(target - n):
-                    swarm.add()
-            elif target < n:
-                remove_random(n - target, now)
-            applied.append({"kind": "churn", "tick": now, "agents": len(swarm.agents)})
-        while counts_by_tick and counts_by_tick[0][0] <= now:
-            _tick, delta = counts_by_tick.pop(0)
-            if delta > 0:
-                for _ in range(delta):
-                    swarm.add()
-            else:
-                remove_random(-delta, now)
-            applied.append({"kind": "agents", "tick": now, "agents": len(swarm.agents)})
-        # Period bookkeeping (deliveries per period with the agent count in it).
-        if now > 0 and now % period == 0:
-            periods.append(
-                {
-                    "start": period_start,
-                    "end": now,
-                    "agents": period_agents,
-                    "deliveries": len(swarm.sink) - period_base,
-                }
-            )
-            period_start, period_agents, period_base = now, len(swarm.agents), len(swarm.sink)
-        # Adaptability: removals and the sensor's notification.
-        if pending:
-            changed = len(world.deliveries) != delivered_seen
-            delivered_seen = len(world.deliveries)
-            counts = None
-            for p in pending:
-                ev: RemoveEvent = p["event"]
-                if p["fired"] is None:
-                    if p["check"] is None:
-                        fire = now >= ev.trigger[1]
-                    else:
-                        fire = changed and p["check"](counts := counts or world.area_counts())
-                    if fire:
-                        moved = world.remove_from_areas(ev.colour)
-                        p["fired"] = now
-                        counts = None
-                        applied.append(
-                            {
-                                "kind": "remove",
-                                "colour": ev.colour,
-                                "trigger": f"{ev.trigger[0]}{ev.trigger[1]}",
-                                "tick": now,
-                                "bricks": moved,
-                            }
-                        )
-                elif now >= p["fired"] + ev.delay:
-                    sensor_on = opts.sensor_window is None or (
-                        p["notified"] is None or now < p["notified"] + opts.sensor_window
-                    )
-            if sensor_on and now % sensor_period == 0:
-                assert layout.sensor is not None
-                near = world.agents_near(layout.sensor.position, layout.sensor.range)
-                if near:
-                    reading = SensorReading(now, world.area_counts())
-                    for agent_id in near:
-                        swarm.agents[agent_id].sense_external(reading)
-                    for p in pending:
-                        if p["fired"] is not None and p["notified"] is None:
-                            p["notified"] = now
-                            applied.append(
-                                {
-                                    "kind": "notify",
-                                    "tick": now,
-                                    "agents": len(near),
-                                    "of": p["event"].colour,
-                                }
-                            )
-        # The agents, the world, the radio.
+    for now in range(run.opts.max_ticks):
+        for hook in run.hooks:
+            hook.before_tick(run, now)
         for agent_id, agent in swarm.agents.items():
             agent.tick(radio.port(agent_id), now)
         world.step()
         radio.deliver(world.positions(), now)
         if progress is not None and now % 100 == 0:
             progress(now, len(swarm.sink), len(swarm.agents))
-        if all(a.done for a in swarm.agents.values()) and not _waiting(
-            pending, now, notify_patience
+        if all(a.done for a in swarm.agents.values()) and not any(
+            h.waiting(now) for h in run.hooks
         ):
-            completed = True
-            break
-    ticks = now + 1
-    periods.append(
-        {
-            "start": period_start,
-            "end": ticks,
-            "agents": period_agents,
-            "deliveries": len(swarm.sink) - period_base,
-        }
-    )
-    for p in pending:
-        if p["fired"] is not None and p["notified"] is None:
-            applied.append({"kind": "notify-missed", "tick": ticks, "of": p["event"].colour})
+            return True, now + 1
+    return False, now + 1
+
+
+def summarise(run: _Run, completed: bool, ticks: int) -> RunResult:
+    """The run's result after ``ticks`` ticks."""
+    for hook in run.hooks:
+        hook.after_run(run, ticks)
+    program, world, swarm, opts = run.program, run.world, run.swarm, run.opts
     plan = program.plan_for(program.problem.initial)
     world_goal = None
     if plan is not None:
@@ -603,38 +744,6 @@ def run(
             world_goal = _step_done_fn(program, len(plan.steps))(world.area_counts())
         except ConfigError:
             world_goal = None  # a behaviour whose effect the world cannot check
-    result = _result(opts, scenario, layout_name, world, swarm, completed, ticks, periods, applied)
-    result.world_goal = world_goal
-    return result
-
-
-def _adds(event: ChurnEvent | CountEvent) -> bool:
-    """Whether the event may add agents."""
-    return isinstance(event, ChurnEvent) or event.delta > 0
-
-
-def _waiting(pending: list[dict[str, Any]], now: int, patience: int) -> bool:
-    """Whether a removal has yet to fire, or its notification is due and may still reach
-    (within ``patience`` ticks of becoming due)."""
-    for p in pending:
-        if p["fired"] is None:
-            return True
-        if p["notified"] is None and now < p["fired"] + p["event"].delay + patience:
-            return True
-    return False
-
-
-def _result(
-    opts: RunOptions,
-    scenario: Scenario,
-    layout_name: str,
-    world: World,
-    swarm: _Swarm,
-    completed: bool,
-    ticks: int,
-    periods: list[dict[str, int]],
-    applied: list[dict[str, Any]],
-) -> RunResult:
     deliveries: dict[str, dict[str, int]] = {}
     for dest, colour in swarm.sink:
         by = deliveries.setdefault(dest, {})
@@ -652,10 +761,10 @@ def _result(
     options = dataclasses.asdict(opts)
     options["events"] = list(opts.events)
     return RunResult(
-        scenario=scenario.name,
-        layout=layout_name,
+        scenario=run.scenario.name,
+        layout=run.layout_name,
         world=opts.world,
-        fidelity=_fidelity(world),
+        fidelity=world.fidelity,
         seed=opts.seed,
         options=options,
         completed=completed,
@@ -665,7 +774,7 @@ def _result(
         agents_final=len(swarm.agents),
         deliveries_total=len(swarm.sink),
         deliveries=deliveries,
-        periods=periods,
+        periods=run.periods.rows,
         replans=swarm.retired_replans + sum(a.replans for a in swarm.agents.values()),
         agreement={
             "agreed": len(epochs) == 1,
@@ -674,18 +783,29 @@ def _result(
             "done": sum(a.done for a in swarm.agents.values()),
             "agents": len(swarm.agents),
         },
-        events=applied,
+        events=run.applied,
         area_counts=area_counts,
         log=[e._asdict() for e in swarm.log.events if e.kind in LOGGED_KINDS],
+        world_goal=world_goal,
         world_state=world,
     )
 
 
-def _fidelity(world: World) -> str:
-    """What a result records as its fidelity: 'flat', or the twin's perception and grasp."""
-    if isinstance(world, FlatWorld):
-        return "flat"
-    return f"twin (perception {world.perception}, grasp {world.grasp_level})"
+def run(
+    opts: RunOptions,
+    progress: Callable[[int, int, int], None] | None = None,
+) -> RunResult:
+    """Run one scenario to completion (or opts.max_ticks): :func:`build`, :func:`loop`,
+    :func:`summarise`.
+
+    progress: called as progress(tick, deliveries, agents) every 100 ticks (e.g. a tqdm bar).
+
+    Raises:
+        ConfigError: unknown world, layout or scenario; bad events or options.
+    """
+    built = build(opts)
+    completed, ticks = loop(built, progress)
+    return summarise(built, completed, ticks)
 
 
 def default_json_path(result: RunResult) -> Path:

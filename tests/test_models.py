@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from pgswarm.sim import models
-from pgswarm.sim.models import (
+from pgswarm import models
+from pgswarm.models import (
     ARM_JOINTS,
     BRICK_COLORS,
     BRICK_HALF_SIZE,

@@ -10,7 +10,7 @@ from pgswarm.behaviors.registry import (
     make_factory,
     register_behavior,
 )
-from pgswarm.behaviors.skills import (
+from pgswarm.core.skills import (
     FIELD,
     SLOT_FREE,
     SLOT_OCCUPIED,

@@ -15,18 +15,11 @@ observation token (see pgswarm/executive/README.md).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from enum import Enum
 from typing import Protocol
 
+from pgswarm.core.status import Status
+
 __all__ = ["Behavior", "BehaviorFactory", "Status"]
-
-
-class Status(Enum):
-    """Outcome of one behaviour tick."""
-
-    RUNNING = "running"
-    SUCCESS = "success"
-    FAILURE = "failure"
 
 
 class Behavior(Protocol):

@@ -56,8 +56,8 @@ from enum import Enum
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
-from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Skills
+from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Skills
+from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
 from pgswarm.scenario import BRICK_COLORS
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from pgswarm.behaviors.base import Behavior, BehaviorFactory
 from pgswarm.behaviors.collect import Collect
-from pgswarm.behaviors.skills import Skills
+from pgswarm.core.skills import Skills
 from pgswarm.errors import ConfigError, choices
 
 __all__ = [

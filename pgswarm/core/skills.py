@@ -19,7 +19,9 @@ and know:
 A world exposes no global state through this protocol: no other robot's pose, no brick it
 cannot see. Multi-tick skills (pick, place, put_down) are called once per tick with the same
 arguments until they return SUCCESS or FAILURE. Motion skills only record an intent; the world
-applies the intents of all robots together in its next step.
+applies the intents of all robots together in its next step. What the skills did (a brick
+picked, placed, put down, dropped) is appended to :attr:`Skills.events` as typed
+:class:`pgswarm.core.events.SkillEvent` values, which worlds count and runners read.
 """
 
 from __future__ import annotations
@@ -28,7 +30,8 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
+from pgswarm.core.events import SkillEvent
+from pgswarm.core.status import Status
 from pgswarm.scenario import Region
 
 __all__ = ["FIELD", "SLOT_FREE", "SLOT_OCCUPIED", "SLOT_UNSEEN", "Sighting", "Skills"]
@@ -63,6 +66,12 @@ class Sighting(NamedTuple):
 
 class Skills(Protocol):
     """What one robot can do and know, one control period at a time."""
+
+    @property
+    def events(self) -> list[SkillEvent]:
+        """Append-only: the robot's skill events, oldest first (readers keep their own
+        cursor)."""
+        ...
 
     @property
     def reach(self) -> float:

@@ -70,7 +70,7 @@ def draw_world(world: FlatWorld, path: str | Path, px_per_m: float | None = None
             outline=(0, 0, 0) if where != "floor" else None,
         )
     rad = world.config.radius * px_per_m
-    for agent_id in world.agent_ids:
+    for agent_id in world.robot_ids:
         x, y, heading = world.pose_of(agent_id)
         cx, cy = to_px(x, y)
         d.ellipse([cx - rad, cy - rad, cx + rad, cy + rad], fill=(70, 110, 170), outline=(0, 0, 0))
@@ -84,7 +84,7 @@ def draw_world(world: FlatWorld, path: str | Path, px_per_m: float | None = None
             d.rectangle([cx - b, cy - b, cx + b, cy + b], fill=BRICK_RGB[held], outline=(0, 0, 0))
     font = ImageFont.load_default()
     text = (
-        f"tick {world.tick}  robots {len(world.agent_ids)}  "
+        f"tick {world.tick}  robots {len(world.robot_ids)}  "
         f"deliveries {len(world.deliveries)}  layout {world.layout.name}"
     )
     d.text((margin, 2), text, fill=(0, 0, 0), font=font)

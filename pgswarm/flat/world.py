@@ -4,7 +4,7 @@ Built from a :class:`pgswarm.scenario.Layout`: bricks of four colours scattered 
 (seeded), target areas of slots against the wall, robots as discs of the LoCoBot's radius that
 never overlap, and an external sensor near the drop-off. One :meth:`FlatWorld.step` moves every
 robot at once (numpy, vectorised over robots); behaviours talk to the world only through
-:class:`FlatRobot`, the flat world's implementation of :class:`pgswarm.behaviors.skills.Skills`,
+:class:`FlatRobot`, the flat world's implementation of :class:`pgswarm.core.skills.Skills`,
 which records per-robot intents that the next step applies in one batch.
 
 Model (one tick = ``dt`` = 0.2 s by default):
@@ -36,12 +36,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
-from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.core.events import Delivery, SkillEvent, SkillEventKind, delivery_of
+from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.scenario import BRICK_COLORS, Layout, Region
 
-__all__ = ["LOCOBOT_RADIUS", "Delivery", "FlatConfig", "FlatRobot", "FlatWorld", "WorldError"]
+__all__ = ["LOCOBOT_RADIUS", "FlatConfig", "FlatRobot", "FlatWorld", "WorldError"]
 
 LOCOBOT_RADIUS = 0.178
 """Base radius of a LoCoBot PX100 [m]."""
@@ -80,16 +81,6 @@ class FlatConfig:
     pick_ticks: int = 5
     place_ticks: int = 3
     p_pick_fail: float = 0.0
-
-
-@dataclass(frozen=True)
-class Delivery:
-    """A brick put into a slot (area is its name) or onto the floor (area is 'field')."""
-
-    tick: int
-    agent: str
-    colour: str
-    area: str
 
 
 @dataclass
@@ -132,6 +123,7 @@ class FlatWorld:
         config: physical constants (defaults: LoCoBot PX100, dt 0.2 s).
         bricks_per_colour: override the layout's brick counts (same number of each colour of the
             layout), or None for the layout's counts.
+        robots: robots to add at random free spots of the field (ids a0, a1, ...).
     """
 
     def __init__(
@@ -140,6 +132,7 @@ class FlatWorld:
         seed: int,
         config: FlatConfig | None = None,
         bricks_per_colour: int | None = None,
+        robots: int = 0,
     ):
         self.layout = layout
         self.config = cfg = config or FlatConfig()
@@ -185,11 +178,15 @@ class FlatWorld:
         self._pos_list: list[list[float]] = []
         self._heading_list: list[float] = []
         self._held: list[int] = []
+        self._events: list[list[SkillEvent]] = []  # per robot row, append-only
         self._act_kind: list[int] = []
         self._act_target: list[tuple[int, int]] = []
         self._act_timer: list[int] = []
         self._act_touched: list[bool] = []
         self._acting: dict[int, None] = {}  # rows with a pick/place in progress, in start order
+        self._next_id = 0
+        for _ in range(robots):
+            self.add_robot()
 
     # ----------------------------------------------------------------- robots
 
@@ -199,18 +196,42 @@ class FlatWorld:
         return self.config.dt
 
     @property
-    def agent_ids(self) -> list[str]:
+    def fidelity(self) -> str:
+        """'flat': exact perception and localisation, kinematic motion, scripted grasps."""
+        return "flat"
+
+    @property
+    def can_add_robots(self) -> bool:
+        """Robots may join at any tick."""
+        return True
+
+    @property
+    def robot_ids(self) -> list[str]:
         """Ids of the robots now in the world, in the order they were added."""
         return [self._a.ids[r] for r in self._alive_rows.tolist()]
 
+    def add_robot(self) -> str:
+        """Add a robot at a random free spot of the field; returns its id (a0, a1, ...).
+
+        Raises:
+            WorldError: no free spot was found.
+        """
+        while f"a{self._next_id}" in self._rows or f"a{self._next_id}" in self._a.ids:
+            self._next_id += 1
+        robot_id = f"a{self._next_id}"
+        self._next_id += 1
+        self.add_agent(robot_id)
+        return robot_id
+
     def add_agent(self, agent_id: str, xy: tuple[float, float] | None = None) -> FlatRobot:
-        """Add a robot at xy [m] (None: a random free spot in the field); returns its skills.
+        """Add a robot with a chosen id at xy [m] (None: a random free spot in the field), for
+        scripted set-ups; returns its skills.
 
         Raises:
             WorldError: the id is taken, or no free spot was found.
         """
         if agent_id in self._rows:
-            raise WorldError(f"robot '{agent_id}' already exists; robots: {self.agent_ids}")
+            raise WorldError(f"robot '{agent_id}' already exists; robots: {self.robot_ids}")
         if xy is None:
             xy = self._free_spot()
         elif self._overlaps(np.asarray(xy, float)):
@@ -222,6 +243,7 @@ class FlatWorld:
         self._a.pos[row] = np.clip(np.asarray(xy, float), self._lo, self._hi)
         self._a.heading[row] = self.rng.uniform(-math.pi, math.pi)
         self._held.append(-1)
+        self._events.append([])
         self._act_kind.append(_NO_ACT)
         self._act_target.append((-1, -1))
         self._act_timer.append(0)
@@ -230,13 +252,13 @@ class FlatWorld:
         self._reindex()
         return FlatRobot(self, row)
 
-    def remove_agent(self, agent_id: str) -> None:
+    def remove_robot(self, robot_id: str) -> None:
         """Take a robot out of the world; a brick it held goes back to a random spot in the field.
 
         Raises:
             WorldError: unknown robot.
         """
-        row = self._row(agent_id)
+        row = self._row(robot_id)
         self._cancel_action(row)
         brick = self._held[row]
         if brick >= 0:
@@ -246,12 +268,12 @@ class FlatWorld:
             self.brick_xy[brick] = self._field_points(1)[0]
             self._bricks_moved()
         self._a.alive[row] = False
-        del self._rows[agent_id]
+        del self._rows[robot_id]
         self._reindex()
 
-    def robot(self, agent_id: str) -> FlatRobot:
+    def robot(self, robot_id: str) -> FlatRobot:
         """The skills of a robot in the world."""
-        return FlatRobot(self, self._row(agent_id))
+        return FlatRobot(self, self._row(robot_id))
 
     def positions(self) -> dict[str, tuple[float, float]]:
         """Positions of the robots now in the world, by id [m]."""
@@ -508,7 +530,7 @@ class FlatWorld:
 
     def _row(self, agent_id: str) -> int:
         if agent_id not in self._rows:
-            raise WorldError(f"no robot '{agent_id}'; robots: {self.agent_ids}")
+            raise WorldError(f"no robot '{agent_id}'; robots: {self.robot_ids}")
         return self._rows[agent_id]
 
     def _reindex(self) -> None:
@@ -653,16 +675,20 @@ class FlatWorld:
         self._acting.pop(row, None)
         if self.rng.random() < self.config.p_pick_fail:
             self.brick_holder[brick] = -1
+            self._note(row, "pick_failed", brick, None, None)
             return Status.FAILURE
+        source: str | None = None
+        source_slot: int | None = None
         if self.brick_state[brick] == _SLOT:
-            self.slot_brick[self.layout.area_order[self.brick_area[brick]]][
-                self.brick_slot[brick]
-            ] = -1
+            source = self.layout.area_order[self.brick_area[brick]]
+            source_slot = int(self.brick_slot[brick])
+            self.slot_brick[source][source_slot] = -1
         self.brick_state[brick] = _HELD
         self.brick_area[brick] = -1
         self.brick_slot[brick] = -1
         self._held[row] = brick
         self._bricks_moved()
+        self._note(row, "picked", brick, source, source_slot)
         return Status.SUCCESS
 
     def _place(self, row: int, area: str, slot: int) -> Status:
@@ -701,7 +727,7 @@ class FlatWorld:
         self.brick_slot[brick] = slot
         self.brick_xy[brick] = self._slots[area][slot]
         self._bricks_moved()
-        self._record(row, brick, area)
+        self._note(row, "placed", brick, area, slot)
         return Status.SUCCESS
 
     def _put_down(self, row: int) -> Status:
@@ -735,12 +761,19 @@ class FlatWorld:
         self.brick_state[brick] = _FLOOR
         self.brick_xy[brick] = xy
         self._bricks_moved()
-        self._record(row, brick, FIELD)
+        self._note(row, "put_down", brick, FIELD, None)
         return Status.SUCCESS
 
-    def _record(self, row: int, brick: int, area: str) -> None:
+    def _note(
+        self, row: int, kind: SkillEventKind, brick: int, area: str | None, slot: int | None
+    ) -> None:
+        """Append robot ``row``'s skill event; count the delivery it ends (if any)."""
         colour = BRICK_COLORS[self.brick_colour[brick]]
-        self.deliveries.append(Delivery(self.tick, self._a.ids[row], colour, area))
+        event = SkillEvent(self.tick * self.config.dt, kind, colour, area, slot, brick)
+        self._events[row].append(event)
+        delivery = delivery_of(event, self._a.ids[row], self.tick)
+        if delivery is not None:
+            self.deliveries.append(delivery)
 
     def _slot_states(self, row: int, area: str) -> np.ndarray:
         slots = self._slots[self._check_area(area)]
@@ -754,7 +787,7 @@ class FlatWorld:
 
 
 class FlatRobot:
-    """One robot's skills in a :class:`FlatWorld` (implements pgswarm.behaviors.skills.Skills).
+    """One robot's skills in a :class:`FlatWorld` (implements pgswarm.core.skills.Skills).
 
     Motion calls set the robot's intent for the world's next step; a robot whose behaviour
     issues no motion call in a tick stands still.
@@ -771,6 +804,11 @@ class FlatRobot:
     def reach(self) -> float:
         """Arm reach from the robot's centre [m]."""
         return self._world.config.reach
+
+    @property
+    def events(self) -> list[SkillEvent]:
+        """The robot's skill events, oldest first (append-only)."""
+        return self._world._events[self._row]
 
     @property
     def dt(self) -> float:

@@ -7,24 +7,29 @@ estimate from the robot's own camera and odometry. The grasp benchmark's runner,
 twin to these skills, is :mod:`pgswarm.sim.grasp_trials`.
 """
 
-from pgswarm.grasp.camera_estimate import CameraBrickEstimator, CameraEstimateConfig
-from pgswarm.grasp.kinematics import ARM_BASE, TOOL_SITE, ArmKinematics, IKError, IKResult
-from pgswarm.grasp.skills import (
-    BRICK_SIZE,
-    FAILURES,
-    Approach,
-    ArmSkill,
-    BrickEstimate,
-    Carry,
-    GraspConfig,
-    Pick,
-    Place,
-    Ready,
-    Retreat,
-    grasp_skew,
-    grasp_width,
-    on_its_side,
-)
+from typing import TYPE_CHECKING
+
+from pgswarm._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from pgswarm.grasp.camera_estimate import CameraBrickEstimator, CameraEstimateConfig
+    from pgswarm.grasp.kinematics import ARM_BASE, TOOL_SITE, ArmKinematics, IKError, IKResult
+    from pgswarm.grasp.skills import (
+        BRICK_SIZE,
+        FAILURES,
+        Approach,
+        ArmSkill,
+        BrickEstimate,
+        Carry,
+        GraspConfig,
+        Pick,
+        Place,
+        Ready,
+        Retreat,
+        grasp_skew,
+        grasp_width,
+        on_its_side,
+    )
 
 __all__ = [
     "ARM_BASE",
@@ -49,3 +54,32 @@ __all__ = [
     "grasp_width",
     "on_its_side",
 ]
+
+# Public name -> the submodule that defines it, imported on first use (PEP 562), so that
+# importing this package (or a light submodule of it) stays cheap.
+_EXPORTS: dict[str, str] = {
+    "ARM_BASE": "pgswarm.grasp.kinematics",
+    "BRICK_SIZE": "pgswarm.grasp.skills",
+    "FAILURES": "pgswarm.grasp.skills",
+    "TOOL_SITE": "pgswarm.grasp.kinematics",
+    "Approach": "pgswarm.grasp.skills",
+    "ArmKinematics": "pgswarm.grasp.kinematics",
+    "ArmSkill": "pgswarm.grasp.skills",
+    "BrickEstimate": "pgswarm.grasp.skills",
+    "CameraBrickEstimator": "pgswarm.grasp.camera_estimate",
+    "CameraEstimateConfig": "pgswarm.grasp.camera_estimate",
+    "Carry": "pgswarm.grasp.skills",
+    "GraspConfig": "pgswarm.grasp.skills",
+    "IKError": "pgswarm.grasp.kinematics",
+    "IKResult": "pgswarm.grasp.kinematics",
+    "Pick": "pgswarm.grasp.skills",
+    "Place": "pgswarm.grasp.skills",
+    "Ready": "pgswarm.grasp.skills",
+    "Retreat": "pgswarm.grasp.skills",
+    "grasp_skew": "pgswarm.grasp.skills",
+    "grasp_width": "pgswarm.grasp.skills",
+    "on_its_side": "pgswarm.grasp.skills",
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -71,7 +71,7 @@ def top_down_rotation(yaw: float) -> np.ndarray:
 
 
 def _arm_model() -> mujoco.MjModel:
-    from pgswarm.sim.models import robot_spec
+    from pgswarm.models import robot_spec
 
     spec = robot_spec()
     for item in list(spec.keys) + list(spec.sensors) + list(spec.actuators):

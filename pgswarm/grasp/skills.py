@@ -34,7 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
+from pgswarm.core.bricks import BrickEstimate
+from pgswarm.core.status import Status
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics, IKError
 from pgswarm.robot import ARM_JOINTS, GRIPPER_OPENING, Robot
 
@@ -60,22 +61,6 @@ BRICK_SIZE: tuple[float, float, float] = (0.0318, 0.0636, 0.0192)
 
 FAILURES: tuple[str, ...] = ("missed", "slipped", "ik_failed", "timeout")
 """Failure names a skill reports in ``failure``."""
-
-
-@dataclass(frozen=True)
-class BrickEstimate:
-    """A brick's pose in the robot frame: centre x, y, z [m] and the yaw of its long axis [rad]."""
-
-    x: float
-    y: float
-    z: float
-    yaw: float
-
-    @classmethod
-    def from_array(cls, pose: np.ndarray | tuple[float, ...]) -> BrickEstimate:
-        """From (4,) x, y, z [m], yaw [rad]."""
-        x, y, z, yaw = (float(v) for v in pose)
-        return cls(x, y, z, yaw)
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from dataclasses import asdict, dataclass, field, replace
 import mujoco
 import numpy as np
 
-from pgswarm.behaviors.base import Status
+from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
 from pgswarm.grasp.camera_estimate import BoxDetector, CameraBrickEstimator
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics

@@ -29,10 +29,12 @@ class _CrowdedError(Exception):
 
 @dataclass(frozen=True)
 class Placement:
-    """Poses in the floor plane. robots: (N, 3) x, y [m], yaw [rad]; bricks: name -> (3,) same."""
+    """Poses in the floor plane. robots: (N, 3) x, y [m], yaw [rad]; bricks: name -> (3,) same;
+    colours: brick name -> its colour (one of BRICK_COLORS)."""
 
     robots: np.ndarray
     bricks: dict[str, np.ndarray]
+    colours: dict[str, str]
 
 
 def _sample(
@@ -109,10 +111,12 @@ def _attempt(
         placed.append((x, y, robot_radius))
         robot_poses[i] = (x, y, rng.uniform(-np.pi, np.pi))
     brick_poses: dict[str, np.ndarray] = {}
+    colours: dict[str, str] = {}
     for color, count in bricks.items():
         for i in range(count):
             name = f"{color}_{i}"
+            colours[name] = color
             x, y = _sample(rng, field, brick_radius, placed, clearance, f"brick {name}")
             placed.append((x, y, brick_radius))
             brick_poses[name] = np.array([x, y, rng.uniform(-np.pi, np.pi)])
-    return Placement(robots=robot_poses, bricks=brick_poses)
+    return Placement(robots=robot_poses, bricks=brick_poses, colours=colours)

@@ -51,7 +51,7 @@ class SceneOptions:
 
     sleep: enable island sleeping; arena: arena options; arm_keyframe: robot keyframe whose joint
     positions the robots start in; clearance: gap between placed objects [m]; robot_spec,
-    brick_spec: model factories (None: :mod:`pgswarm.sim.models`, the LoCoBot and the Duplo).
+    brick_spec: model factories (None: :mod:`pgswarm.models`, the LoCoBot and the Duplo).
     """
 
     sleep: bool = True
@@ -353,7 +353,7 @@ def _redirect_materials(spec: mujoco.MjSpec, groups: Mapping[str, str]) -> None:
 
 
 def _default_factories() -> tuple[Callable[[], mujoco.MjSpec], Callable[[str], mujoco.MjSpec]]:
-    from pgswarm.sim import models
+    from pgswarm import models
 
     return models.robot_spec, models.brick_spec
 
@@ -423,7 +423,7 @@ def build_scene(
         frame = spec.worldbody.add_frame(pos=[x, y, robot_t.lift], quat=_yaw_quat(yaw))
         frame.attach_body(child.body("base"), f"r{i}/", "")
     for name, (x, y, yaw) in placement.bricks.items():
-        child = brick_factory(name.rsplit("_", 1)[0])
+        child = brick_factory(placement.colours[name])
         _strip_keys(child)
         _strip_materials(child)
         frame = spec.worldbody.add_frame(pos=[x, y, brick_t.lift], quat=_yaw_quat(yaw))
@@ -465,7 +465,7 @@ def build_scene(
         joint = _free_joint(model, body, f"brick {name}")
         brick_index[name] = BrickIndex(
             name=name,
-            color=name.rsplit("_", 1)[0],
+            color=placement.colours[name],
             body=body,
             qpos=int(model.jnt_qposadr[joint]),
             dof=int(model.jnt_dofadr[joint]),

@@ -33,6 +33,14 @@ import mujoco
 import numpy as np
 
 from pgswarm.errors import PgswarmError
+from pgswarm.models import (
+    ARM_VELOCITY_LIMIT,
+    GRIPPER_CLOSED,
+    GRIPPER_OPEN,
+    WHEEL_RADIUS,
+    WHEEL_SEPARATION,
+    wheel_speeds,
+)
 from pgswarm.robot import (
     ARM_JOINTS,
     BASE_LIMITS,
@@ -41,14 +49,6 @@ from pgswarm.robot import (
     JointStates,
     Odometry,
     Robot,
-)
-from pgswarm.sim.models import (
-    ARM_VELOCITY_LIMIT,
-    GRIPPER_CLOSED,
-    GRIPPER_OPEN,
-    WHEEL_RADIUS,
-    WHEEL_SEPARATION,
-    wheel_speeds,
 )
 from pgswarm.sim.scene import Scene
 

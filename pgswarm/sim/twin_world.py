@@ -22,10 +22,11 @@ Grasping is physics only (friction holds the brick; nothing is attached).
 
 The world's own sensor (like the flat world's): :meth:`area_counts` counts the bricks resting in
 each area from their true poses; :meth:`agents_near` says who is within the sensor's range.
-:meth:`remove_agent` takes a robot out of the run: it is halted and parked off the arena (a
+:meth:`remove_robot` takes a robot out of the run: it is halted and parked off the arena (a
 brick it held is put back in the field, as an operator would), and it no longer broadcasts,
 senses or counts. Robots cannot be added after construction (a new body needs a recompile):
-:meth:`add_agent` only returns robots built into the scene and still in the run.
+:meth:`add_robot` refuses. TwinWorld implements :class:`pgswarm.world.World`; deliveries are
+counted from the robots' typed skill events (:func:`pgswarm.core.events.delivery_of`).
 :meth:`remove_from_areas` is the adaptability experiment's disturbance, as in the flat world.
 """
 
@@ -37,19 +38,22 @@ from collections.abc import Mapping
 import mujoco
 import numpy as np
 
+from pgswarm.core.bricks import (
+    PERCEPTION_LEVELS,
+    BrickEstimate,
+    BrickObservation,
+    BrickSource,
+    PoseSource,
+)
+from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
-from pgswarm.flat.world import Delivery
-from pgswarm.grasp import ArmKinematics, BrickEstimate, GraspConfig
+from pgswarm.grasp import ArmKinematics, GraspConfig
 from pgswarm.scenario import BRICK_COLORS, Layout
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
 from pgswarm.sim.twin_robot import TwinRobot, step_robots
 from pgswarm.skills import (
-    PERCEPTION_LEVELS,
-    BrickObservation,
-    BrickSource,
     DriveConfig,
     NeighbourTable,
-    PoseSource,
     RobotSkills,
     SkillsConfig,
 )
@@ -78,7 +82,7 @@ class OraclePose:
 class OracleBricks:
     """ORACLE brick source: every brick's true pose (TwinRobot.oracle_brick), cached per tick.
 
-    handles are indices into ``names`` (the scene's brick names, ``<colour>_<i>``).
+    handles are indices into ``names`` (the scene's brick names).
     """
 
     perception = "oracle"
@@ -86,7 +90,7 @@ class OracleBricks:
     def __init__(self, robot: TwinRobot, names: list[str]):
         self.robot = robot
         self.names = names
-        self.colours = [n.rsplit("_", 1)[0] for n in names]
+        self.colours = [robot.scene.bricks[n].color for n in names]
         self._stamp = -1.0
         self._cache: list[BrickObservation] = []
 
@@ -173,10 +177,9 @@ class TwinWorld:
         self.robots: dict[str, TwinRobot] = {}
         self.skills: dict[str, RobotSkills] = {}
         self._tables: dict[str, NeighbourTable] = {}
-        self._logged: dict[str, int] = {}
-        self._last_colour: dict[str, str] = {}
+        self._read: dict[str, int] = {}  # skill events counted so far, per robot
         self._rng = np.random.default_rng([seed, 1_000_003])
-        self.parked: dict[str, None] = {}  # robots taken out of the run (remove_agent)
+        self.parked: dict[str, None] = {}  # robots taken out of the run (remove_robot)
         for i, name in enumerate(self.scene.robots):
             robot = TwinRobot(self.scene, name)
             table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
@@ -201,62 +204,68 @@ class TwinWorld:
                 grasp=grasp,
                 kinematics=kin,
             )
-            self._logged[name] = 0
+            self._read[name] = 0
         self._broadcast()
 
     # ----------------------------------------------------------------- robots
 
     @property
-    def agent_ids(self) -> list[str]:
+    def robot_ids(self) -> list[str]:
         """Names of the robots in the run, r0, r1, ... (removed ones left out)."""
         return [n for n in self.robots if n not in self.parked]
+
+    @property
+    def fidelity(self) -> str:
+        """The twin's perception and grasp levels, e.g. 'twin (perception oracle, grasp physics)'."""
+        return f"twin (perception {self.perception}, grasp {self.grasp_level})"
+
+    @property
+    def can_add_robots(self) -> bool:
+        """False: the twin builds its robots once (a new body needs a recompile)."""
+        return False
 
     @property
     def time(self) -> float:
         """Simulated time [s]."""
         return self.scene.time
 
-    def robot(self, agent_id: str) -> RobotSkills:
-        """The skills of robot ``agent_id``."""
-        if agent_id not in self.skills or agent_id in self.parked:
+    def robot(self, robot_id: str) -> RobotSkills:
+        """The skills of robot ``robot_id``."""
+        if robot_id not in self.skills or robot_id in self.parked:
             raise TwinWorldError(
-                f"no robot '{agent_id}' in the run; robots: {choices(self.agent_ids)}"
+                f"no robot '{robot_id}' in the run; robots: {choices(self.robot_ids)}"
             )
-        return self.skills[agent_id]
+        return self.skills[robot_id]
 
-    def add_agent(self, agent_id: str, xy: tuple[float, float] | None = None) -> RobotSkills:
-        """The skills of robot ``agent_id``, which must be built into the scene and in the run
-        (``xy`` is ignored: robots start where the placement put them).
+    def add_robot(self) -> str:
+        """Refused: robots cannot join a running twin yet (the scene is compiled once).
 
         Raises:
-            TwinWorldError: a robot not in the scene, or one removed (adding needs a recompile).
+            TwinWorldError: always.
         """
-        if agent_id in self.skills and agent_id not in self.parked:
-            return self.skills[agent_id]
-        why = "was removed" if agent_id in self.parked else "is not in the scene"
         raise TwinWorldError(
-            f"the twin cannot add robot '{agent_id}' after construction (it {why}); robots in "
-            f"the run: {choices(self.agent_ids)}"
+            "the twin builds its robots once and cannot add one during a run; robots in the "
+            f"run: {choices(self.robot_ids)}"
         )
 
-    def remove_agent(self, agent_id: str) -> None:
-        """Take robot ``agent_id`` out of the run: halt it, put a brick it holds back in the
+    def remove_robot(self, robot_id: str) -> None:
+        """Take robot ``robot_id`` out of the run: halt it, put a brick it holds back in the
         field (at a random spot 0.3 m from the other robots), park it off the arena.
 
         Raises:
             TwinWorldError: unknown or already removed robot.
         """
-        skills = self.robot(agent_id)
+        skills = self.robot(robot_id)
         skills.halt()
-        held = self._held_brick(agent_id)
+        held = self._held_brick(robot_id)
         if held is not None:
-            xy = self._free_field_spot(exclude=agent_id)
+            xy = self._free_field_spot(exclude=robot_id)
             self.set_brick(held, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
-        robot = self.robots[agent_id]
+        robot = self.robots[robot_id]
         robot.open_gripper()
         k = len(self.parked)
-        self.parked[agent_id] = None
-        self.set_pose(agent_id, self.layout.arena[0] / 2 + 2.0 + 0.6 * k, 0.0, 0.0)
+        self.parked[robot_id] = None
+        self.set_pose(robot_id, self.layout.arena[0] / 2 + 2.0 + 0.6 * k, 0.0, 0.0)
 
     def set_pose(self, agent_id: str, x: float, y: float, heading: float) -> None:
         """Put a robot at rest at (x [m], y [m], heading [rad]) on the floor (scripted set-ups);
@@ -288,14 +297,17 @@ class TwinWorld:
 
     def brick_handles(self, colour: str | None = None) -> list[int]:
         """Handles of the bricks (of one colour, or all)."""
+        bricks = self.scene.bricks
         return [
-            i for i, n in enumerate(self._brick_names) if colour is None or n.startswith(colour)
+            i
+            for i, n in enumerate(self._brick_names)
+            if colour is None or bricks[n].color == colour
         ]
 
     def positions(self) -> dict[str, tuple[float, float]]:
         """True robot positions by name [m] (radio range, drawing, statistics)."""
         out = {}
-        for n in self.agent_ids:
+        for n in self.robot_ids:
             x, y, _ = self.scene.robot_pose(n)
             out[n] = (float(x), float(y))
         return out
@@ -330,7 +342,7 @@ class TwinWorld:
             pose = self.scene.brick_pose(name)
             area = self._area_of(float(pose[0]), float(pose[1]))
             if pose[2] <= 0.03 and area is not None:
-                out[(area, name.rsplit("_", 1)[0])] += 1
+                out[(area, self.scene.bricks[name].color)] += 1
         return out
 
     def remove_from_areas(self, colour: str, areas: tuple[str, ...] | None = None) -> int:
@@ -342,7 +354,7 @@ class TwinWorld:
         names = areas or self.layout.area_order
         moved = 0
         for handle, name in enumerate(self._brick_names):
-            if not name.startswith(colour + "_"):
+            if self.scene.bricks[name].color != colour:
                 continue
             pose = self.scene.brick_pose(name)
             area = self._area_of(float(pose[0]), float(pose[1]))
@@ -398,19 +410,16 @@ class TwinWorld:
         self.tick += 1
         self._broadcast()
         for name, skills in self.skills.items():
-            log = skills.log
-            for _t, event, detail in log[self._logged[name] :]:
-                if event in ("placed", "put_down"):
-                    area = detail.split("[", 1)[0] if event == "placed" else "field"
-                    colour = self._last_colour.get(name, "?")
-                    self.deliveries.append(Delivery(self.tick, name, colour, area))
-                if event == "picked":
-                    self._last_colour[name] = detail.split(" ", 1)[0]
-            self._logged[name] = len(log)
+            events = skills.events
+            for event in events[self._read[name] :]:
+                delivery = delivery_of(event, name, self.tick)
+                if delivery is not None:
+                    self.deliveries.append(delivery)
+            self._read[name] = len(events)
 
     def _broadcast(self) -> None:
         now = self.scene.time
-        est = {n: self.skills[n].pose() for n in self.agent_ids}
+        est = {n: self.skills[n].pose() for n in self.robot_ids}
         r2 = self.radio_range**2
         for n in est:
             table = self._tables[n]

@@ -1,5 +1,6 @@
 """Skills over the one robot interface: base motion with local avoidance, and RobotSkills
-(:class:`pgswarm.behaviors.skills.Skills` for one robot of any backend)."""
+(:class:`pgswarm.core.skills.Skills` for one robot of any backend). The perception types it
+takes (PoseSource, BrickSource, BrickObservation) live in :mod:`pgswarm.core.bricks`."""
 
 from pgswarm.skills.base import Box, DriveConfig, LocalPlanner, Wanderer, go_to_pose, wrap
 from pgswarm.skills.neighbours import NeighbourTable

@@ -42,12 +42,20 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol
+from typing import Any
 
 import numpy as np
 
-from pgswarm.behaviors.base import Status
-from pgswarm.behaviors.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.core.bricks import (
+    PERCEPTION_LEVELS,
+    BrickEstimate,
+    BrickObservation,
+    BrickSource,
+    PoseSource,
+)
+from pgswarm.core.events import SkillEvent, SkillEventKind
+from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
+from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
 from pgswarm.grasp import (
     ARM_BASE,
@@ -55,7 +63,6 @@ from pgswarm.grasp import (
     Approach,
     ArmKinematics,
     ArmSkill,
-    BrickEstimate,
     Carry,
     GraspConfig,
     Pick,
@@ -80,48 +87,6 @@ __all__ = [
     "SideApproach",
     "SkillsConfig",
 ]
-
-PERCEPTION_LEVELS: tuple[str, ...] = ("oracle", "camera")
-"""Named perception options: ground truth through the twin's oracle accessors, or the camera."""
-
-
-class BrickObservation(NamedTuple):
-    """One brick as a brick source reports it.
-
-    handle: stable id; colour: one of BRICK_COLORS; x, y, z: centre in the world [m];
-    local: pose in the robot frame (for the arm skills).
-    """
-
-    handle: int
-    colour: str
-    x: float
-    y: float
-    z: float
-    local: BrickEstimate
-
-
-class PoseSource(Protocol):
-    """Where the robot believes it is."""
-
-    perception: str
-
-    def pose(self) -> tuple[float, float, float]:
-        """Pose estimate (x [m], y [m], heading [rad]) in the arena frame."""
-        ...
-
-
-class BrickSource(Protocol):
-    """What the robot's brick perception reports."""
-
-    perception: str
-
-    def observe(self) -> list[BrickObservation]:
-        """Bricks the perception reports now (RobotSkills applies range and field of view)."""
-        ...
-
-    def estimate(self, handle: int) -> BrickEstimate | None:
-        """Fresh robot-frame pose of brick ``handle``, or None when it is not seen."""
-        ...
 
 
 @dataclass(frozen=True)
@@ -338,7 +303,7 @@ class RobotSkills:
         self._pick: Pick | None = None
         self._held: str | None = None
         self._last_twist = (0.0, 0.0)
-        self.log: list[tuple[float, str, str]] = []  # (time [s], event, detail)
+        self.events: list[SkillEvent] = []  # append-only; see pgswarm.core.events
 
     # --------------------------------------------------------------- protocol
 
@@ -412,7 +377,7 @@ class RobotSkills:
     def holding(self) -> str | None:
         """Colour of the brick in the gripper (the finger gap still says it is there), or None."""
         if self._held is not None and self._pick is not None and not self._pick.holding():
-            self._note("dropped", self._held)
+            self._note("dropped", colour=self._held)
             self._held = None
             self._pick = None
         return self._held
@@ -498,8 +463,19 @@ class RobotSkills:
         self._last_twist = (v, w)
         self.robot.set_base_twist(v, w)
 
-    def _note(self, event: str, detail: str) -> None:
-        self.log.append((round(self.robot.time(), 3), event, detail))
+    def _note(
+        self,
+        kind: SkillEventKind,
+        detail: str = "",
+        *,
+        colour: str | None = None,
+        area: str | None = None,
+        slot: int | None = None,
+        brick: int | None = None,
+    ) -> None:
+        """Append a skill event at the robot's time now."""
+        event = SkillEvent(round(self.robot.time(), 3), kind, colour, area, slot, brick, detail)
+        self.events.append(event)
 
     def _boxes(self) -> list[Box]:
         """The rows seen holding a brick, grown by ``row_margin``, as forbidden boxes. A row
@@ -582,8 +558,8 @@ class RobotSkills:
         # row; the pick then grasps from where the base stands. ``docked`` says where.
         docked: str | None = None
         normal: np.ndarray | None = None
+        row = None if seen is None else self._area_of(seen.x, seen.y)  # the brick's row, if any
         if seen is not None:
-            row = self._area_of(seen.x, seen.y)
             if row is not None:
                 docked, normal = row, self._row_normal(self.layout.areas[row])
             elif (wall := self._wall_near(seen.x, seen.y)) is not None and not on_its_side(
@@ -597,7 +573,13 @@ class RobotSkills:
                 yield from self._run_skill(ready)
             goal = self._facing(normal, np.array([seen.x, seen.y]))
             if not (yield from self._dock(goal)):
-                self._note("pick_failed", f"{seen.colour} #{handle}: could not dock at {docked}")
+                self._note(
+                    "pick_failed",
+                    f"could not dock at {docked}",
+                    colour=seen.colour,
+                    area=row,
+                    brick=handle,
+                )
                 return False
             yield from self._settle()
 
@@ -651,12 +633,20 @@ class RobotSkills:
             self._held = colour
             self._note(
                 "picked",
-                f"{colour} #{handle} in {pick.attempts_used} attempt(s), width "
-                f"{(pick.width or 0) * 1e3:.1f} mm, "
+                f"in {pick.attempts_used} attempt(s), width {(pick.width or 0) * 1e3:.1f} mm, "
                 + (f"from {docked}" if approach is None else f"approached {approach.moved}"),
+                colour=colour,
+                area=row,
+                brick=handle,
             )
         else:
-            self._note("pick_failed", f"{colour} #{handle}: {pick.failure}: {pick.detail}")
+            self._note(
+                "pick_failed",
+                f"{pick.failure}: {pick.detail}",
+                colour=colour,
+                area=row,
+                brick=handle,
+            )
             yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
         return ok
 
@@ -763,41 +753,51 @@ class RobotSkills:
         slot_xy = self.slots(area)[slot]
         goal = self._dock_pose(self.layout.areas[area], slot_xy)
         if not (yield from self._dock(goal)):
-            self._note("place_failed", f"{area}[{slot}]: could not dock")
+            self._note("place_failed", "could not dock", colour=self._held, area=area, slot=slot)
             return False
         yield from self._settle()
         if self.slot_states(area)[slot] == SLOT_OCCUPIED:
-            self._note("place_failed", f"{area}[{slot}]: occupied")
+            self._note("place_failed", "occupied", colour=self._held, area=area, slot=slot)
             return False
         x, y, h = self.pose()
         target = self._clear_of_wall(slot_xy, goal[2])
         dx, dy = float(target[0]) - x, float(target[1]) - y
         local = (math.cos(h) * dx + math.sin(h) * dy, -math.sin(h) * dx + math.cos(h) * dy)
         before = self._bricks_in(area)
+        colour = self._held
         ok = yield from self._release(local)
         landed = bool(self._bricks_in(area) - before)
         if not ok and self._held is None and landed:
             # The fingers lost the brick late in the descent, but the camera now sees a brick
             # in the row that was not there before: delivered into the area, off its slot.
             ok = True
-            self._note("slipped_into_row", f"{area}: the brick landed off slot {slot}")
+            self._note(
+                "slipped_into_row",
+                f"the brick landed off slot {slot}",
+                colour=colour,
+                area=area,
+                slot=slot,
+            )
         elif ok and not landed:
             ok = False  # released, but no new brick is seen in the row (bounced or knocked out)
-            self._note("missed_row", f"{area}[{slot}]: no new brick seen in the row")
-        self._note("placed" if ok else "place_failed", f"{area}[{slot}]")
+            self._note(
+                "missed_row", "no new brick seen in the row", colour=colour, area=area, slot=slot
+            )
+        self._note("placed" if ok else "place_failed", colour=colour, area=area, slot=slot)
         return ok
 
     def _put_down_program(self) -> Generator[None, None, bool]:
         yield from self._settle()
+        colour = self._held
         ok = yield from self._release((ARM_BASE[0] + self.config.place_reach, 0.0))
-        self._note("put_down" if ok else "put_down_failed", "")
+        self._note("put_down" if ok else "put_down_failed", colour=colour, area=FIELD)
         return ok
 
     def _release(self, local: tuple[float, float]) -> Generator[None, None, bool]:
         place = Place(self.robot, self.kin, local, self._pick, self.grasp, self.dt)
         ok = yield from self._run_skill(place)
         if not ok:
-            self._note("release_failed", f"{place.failure}: {place.detail}")
+            self._note("release_failed", f"{place.failure}: {place.detail}", colour=self._held)
         if not ok and self._pick is not None and self._pick.holding():
             return False  # still holding (IK failed or timeout): keep the brick
         self._held = None

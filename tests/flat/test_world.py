@@ -169,14 +169,14 @@ def test_add_and_remove_agents() -> None:
     with pytest.raises(WorldError, match="already exists"):
         world.add_agent("a")
     world.step()
-    world.remove_agent("a")
-    assert world.agent_ids == ["b"]
+    world.remove_robot("a")
+    assert world.robot_ids == ["b"]
     assert set(world.positions()) == {"b"}
     with pytest.raises(WorldError, match="no robot 'a'"):
-        world.remove_agent("a")
+        world.remove_robot("a")
     world.add_agent("c")
     world.step()
-    assert world.agent_ids == ["b", "c"]
+    assert world.robot_ids == ["b", "c"]
 
 
 def test_removed_robot_returns_its_brick_to_the_field() -> None:
@@ -187,7 +187,7 @@ def test_removed_robot_returns_its_brick_to_the_field() -> None:
     while r.pick(0) is Status.RUNNING:
         pass
     assert r.holding() == "red"
-    world.remove_agent("a")
+    world.remove_robot("a")
     _, x, y, where = world.bricks()[0]
     assert where == "floor" and bool(layout.field.contains(np.array([x, y])))
 

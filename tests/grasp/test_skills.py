@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from pgswarm.behaviors.base import Status
+from pgswarm.core.status import Status
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics
 from pgswarm.grasp.skills import (
     BRICK_SIZE,

@@ -10,7 +10,7 @@ from pathlib import Path
 import mujoco
 import pytest
 
-from pgswarm.sim.models import MODELS_DIR
+from pgswarm.models import MODELS_DIR
 
 FOLDERS = sorted(p for p in MODELS_DIR.iterdir() if p.is_dir() and not p.name.startswith("."))
 REQUIRED = ("scene.xml", "README.md", "LICENSE", "CHANGELOG.md")

@@ -9,9 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from pgswarm.models import ARM_VELOCITY_LIMIT, WHEEL_RADIUS, WHEEL_SEPARATION
 from pgswarm.robot import ARM_JOINTS, BASE_LIMITS, CommandError
 from pgswarm.scenario import load_scenario
-from pgswarm.sim.models import ARM_VELOCITY_LIMIT, WHEEL_RADIUS, WHEEL_SEPARATION
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
 from pgswarm.sim.twin_robot import JOINT_NAMES, TwinRobot, step_robots
 

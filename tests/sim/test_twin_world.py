@@ -11,9 +11,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from pgswarm.behaviors.base import Status
 from pgswarm.behaviors.collect import Collect
-from pgswarm.behaviors.skills import SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN
+from pgswarm.core.skills import SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN
+from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError
 from pgswarm.scenario import load_scenario
 from pgswarm.sim.twin_world import TwinWorld, TwinWorldError
@@ -49,11 +49,12 @@ def test_perception_levels_are_named_and_checked(layout) -> None:
     world = TwinWorld(layout, robots=2, bricks={"red": 1}, seed=0)
     assert world.perception == "oracle"
     assert all(s.perception == "oracle" for s in world.skills.values())
-    assert world.agent_ids == ["r0", "r1"]
+    assert world.robot_ids == ["r0", "r1"]
     with pytest.raises(TwinWorldError, match=r"r0.*r1"):
         world.robot("r9")
-    with pytest.raises(TwinWorldError, match="cannot add robot 'r2'"):
-        world.add_agent("r2")
+    assert not world.can_add_robots
+    with pytest.raises(TwinWorldError, match="cannot add one during a run"):
+        world.add_robot()
 
 
 def test_a_removed_robot_leaves_the_run_and_its_brick_goes_back_to_the_field(layout) -> None:
@@ -65,20 +66,18 @@ def test_a_removed_robot_leaves_the_run_and_its_brick_goes_back_to_the_field(lay
     while (status := skills.pick(0)) is Status.RUNNING:
         world.step()
     assert status is Status.SUCCESS and skills.holding() == "red"
-    world.remove_agent("r0")
+    world.remove_robot("r0")
     for _ in range(20):
         world.step()
-    assert world.agent_ids == ["r1"] and list(world.positions()) == ["r1"]
+    assert world.robot_ids == ["r1"] and list(world.positions()) == ["r1"]
     assert "r0" not in world.robot("r1").neighbours.positions(world.time)
     brick = world.scene.brick_pose(world._brick_names[0])
     assert brick[2] < 0.03 and bool(layout.field.contains(brick[:2]))  # back on the field floor
     parked = world.scene.robot_pose("r0")
     assert parked[0] > layout.arena[0] / 2  # off the arena
     assert world.agents_near(tuple(parked[:2]), 0.5) == []
-    with pytest.raises(TwinWorldError, match="was removed"):
-        world.add_agent("r0")
     with pytest.raises(TwinWorldError, match="r1"):
-        world.remove_agent("r0")
+        world.remove_robot("r0")
     assert not world.scene.warnings()
 
 
@@ -179,14 +178,14 @@ def _collect_one(layout, seed: int) -> tuple[TwinWorld, int, list]:
     world = TwinWorld(layout, robots=1, bricks={"red": 1, "yellow": 1}, seed=seed)
     skills = world.robot("r0")
     delivered = collect_in(world, "red", "field", "area1", 1, 90.0, seed)
-    return world, delivered, list(skills.log)
+    return world, delivered, list(skills.events)
 
 
 def test_one_brick_from_field_to_area1_in_physics_and_deterministic(layout) -> None:
     world, delivered, log = _collect_one(layout, seed=0)
     assert delivered == 1
     assert world.area_counts()[("area1", "red")] == 1  # the sensor sees it in the row
-    assert [e for _, e, _ in log] == ["picked", "placed"]
+    assert [e.kind for e in log] == ["picked", "placed"]
     assert world.robot("r0").holding() is None
     assert len(world.deliveries) == 1 and world.deliveries[0].area == "area1"
     assert not world.scene.warnings()
@@ -213,7 +212,7 @@ def test_one_robot_collects_four_red_bricks_into_area1(layout) -> None:
     world = TwinWorld(layout, robots=1, seed=2)
     skills = world.robot("r0")
     delivered = collect_in(world, "red", "field", "area1", 4, 300.0, 2)
-    assert delivered == 4, skills.log
+    assert delivered == 4, skills.events
     assert world.area_counts()[("area1", "red")] == 4
 
 
@@ -227,12 +226,12 @@ def test_one_robot_empties_area1_back_into_the_field(layout) -> None:
     assert world.area_counts()[("area1", "red")] == 4
     skills = world.robot("r0")
     removed = collect_in(world, "red", "area1", "field", 4, 300.0, 1)
-    assert removed == 4, skills.log
+    assert removed == 4, skills.events
     assert world.area_counts()[("area1", "red")] == 0
     for handle in red:
         xy = world.scene.brick_pose(world._brick_names[handle])[:2]
         assert bool(layout.field.contains(xy)), (handle, xy)
-    assert [e for _, e, _ in skills.log].count("picked") == 4
+    assert [e.kind for e in skills.events].count("picked") == 4
     assert not world.scene.warnings()
 
 
@@ -249,9 +248,9 @@ def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> 
         world.step()
     skills = world.robot("r0")
     delivered = collect_in(world, "red", "field", "area1", 1, 120.0, 0)
-    assert delivered == 1, skills.log
+    assert delivered == 1, skills.events
     assert world.area_counts()[("area1", "red")] == 1
-    assert "width 63.6 mm" in next(d for _, e, d in skills.log if e == "picked")
+    assert "width 63.6 mm" in next(e.detail for e in skills.events if e.kind == "picked")
     assert world.scene.brick_pose("red_0")[2] == pytest.approx(0.0159, abs=0.002)  # on its side
     assert not world.scene.warnings()
 
@@ -264,8 +263,8 @@ def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
     world.set_brick(0, -layout.arena[0] / 2 + 0.016, 0.195, 0.0)
     skills = world.robot("r0")
     delivered = collect_in(world, "green", "field", "area3", 1, 90.0, 0)
-    assert delivered == 1, skills.log
-    assert "from the wall" in next(d for _, e, d in skills.log if e == "picked")
+    assert delivered == 1, skills.events
+    assert "from the wall" in next(e.detail for e in skills.events if e.kind == "picked")
     assert world.area_counts()[("area3", "green")] == 1
     assert not world.scene.warnings()
 
@@ -278,12 +277,12 @@ def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> N
     world.set_brick(green, *layout.areas["area3"].slots()[1], 0.3)
     assert world.area_counts()[("area3", "green")] == 1
     delivered = collect_in(world, "red", "field", "area1", 1, 200.0, 3)
-    assert delivered == 1, world.robot("r0").log
+    assert delivered == 1, world.robot("r0").events
     assert world.area_counts()[("area3", "green")] == 0
     assert world.area_counts()[("area1", "red")] == 1
     xy = world.scene.brick_pose(world._brick_names[green])[:2]
     assert bool(layout.field.contains(xy))
-    events = [e for _, e, _ in world.robot("r0").log]
+    events = [e.kind for e in world.robot("r0").events]
     assert events[:2] == ["picked", "put_down"]  # the stray first, not a delivery
 
 
@@ -295,7 +294,7 @@ def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     travelled = dict.fromkeys(start, 0.0)
     last = dict(start)
     while world.time < 30.0:
-        for name in world.agent_ids:
+        for name in world.robot_ids:
             world.robot(name).wander("field")
         world.step()
         now = world.positions()

@@ -1,0 +1,83 @@
+"""What brick and pose perception report to the skills, whatever produced it.
+
+:class:`BrickEstimate` is a brick's pose in the robot frame (what the arm skills aim at);
+:class:`BrickObservation` one brick as a :class:`BrickSource` reports it; :class:`PoseSource`
+and :class:`BrickSource` are what :class:`pgswarm.skills.RobotSkills` takes, at one of the
+named :data:`PERCEPTION_LEVELS`. Camera perception (pgswarm.perception) and the twin's oracle
+sources implement them; a real robot's camera perception is the same code as the twin's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, NamedTuple, Protocol, get_args
+
+import numpy as np
+
+__all__ = [
+    "PERCEPTION_LEVELS",
+    "BrickEstimate",
+    "BrickObservation",
+    "BrickSource",
+    "PerceptionLevel",
+    "PoseSource",
+]
+
+PerceptionLevel = Literal["oracle", "camera"]
+"""Named perception options: ground truth through the twin's oracle accessors, or the camera."""
+PERCEPTION_LEVELS: tuple[PerceptionLevel, ...] = get_args(PerceptionLevel)
+
+
+@dataclass(frozen=True)
+class BrickEstimate:
+    """A brick's pose in the robot frame: centre x, y, z [m] and the yaw of its long axis [rad]."""
+
+    x: float
+    y: float
+    z: float
+    yaw: float
+
+    @classmethod
+    def from_array(cls, pose: np.ndarray | tuple[float, ...]) -> BrickEstimate:
+        """From (4,) x, y, z [m], yaw [rad]."""
+        x, y, z, yaw = (float(v) for v in pose)
+        return cls(x, y, z, yaw)
+
+
+class BrickObservation(NamedTuple):
+    """One brick as a brick source reports it.
+
+    handle: stable id; colour: one of BRICK_COLORS; x, y, z: centre in the world [m];
+    local: pose in the robot frame (for the arm skills).
+    """
+
+    handle: int
+    colour: str
+    x: float
+    y: float
+    z: float
+    local: BrickEstimate
+
+
+class PoseSource(Protocol):
+    """Where the robot believes it is."""
+
+    perception: str
+
+    def pose(self) -> tuple[float, float, float]:
+        """Pose estimate (x [m], y [m], heading [rad]) in the arena frame."""
+        ...
+
+
+class BrickSource(Protocol):
+    """What the robot's brick perception reports."""
+
+    perception: str
+
+    def observe(self) -> list[BrickObservation]:
+        """Bricks the perception reports now (RobotSkills applies range and field of view)."""
+        ...
+
+    def estimate(self, handle: int) -> BrickEstimate | None:
+        """Fresh robot-frame pose of brick ``handle``, or None when it is not seen."""
+        ...

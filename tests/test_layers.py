@@ -1,0 +1,151 @@
+"""The import graph points down the layers (DESIGN.md): every ``import pgswarm...`` in the
+package, at module level or inside a function, is read with ast and checked against the rules."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "pgswarm"
+
+# layer -> packages it must never import (prefixes of absolute module names)
+FORBIDDEN: dict[str, tuple[str, ...]] = {
+    "core": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.grasp",
+        "pgswarm.perception",
+        "pgswarm.runner",
+        "pgswarm.commands",
+    ),
+    "planning": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.grasp",
+        "pgswarm.perception",
+        "pgswarm.runner",
+        "pgswarm.robot",
+    ),
+    "executive": (
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.grasp",
+        "pgswarm.perception",
+        "pgswarm.runner",
+    ),
+    "behaviors": (
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.grasp",
+        "pgswarm.runner",
+    ),
+    "skills": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.runner",
+    ),
+    "grasp": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.runner",
+    ),
+    "flat": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.grasp",
+        "pgswarm.perception",
+        "pgswarm.runner",
+    ),
+    "sim": ("pgswarm.behaviors", "pgswarm.executive", "pgswarm.flat", "pgswarm.runner"),
+    "perception": (
+        "pgswarm.behaviors",
+        "pgswarm.executive",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.runner",
+    ),
+    "comms": (
+        "pgswarm.behaviors",
+        "pgswarm.flat",
+        "pgswarm.sim",
+        "pgswarm.skills",
+        "pgswarm.runner",
+    ),
+}
+
+
+def _imports(path: Path) -> list[tuple[int, str]]:
+    """(line, module) for every absolute pgswarm import in a file."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, a.name) for a in node.names if a.name.startswith("pgswarm")]
+        elif (
+            isinstance(node, ast.ImportFrom)
+            and node.level == 0
+            and (node.module or "").startswith("pgswarm")
+        ):
+            out.append((node.lineno, str(node.module)))
+    return out
+
+
+def _violations(layer: str) -> list[str]:
+    forbidden = FORBIDDEN[layer]
+    bad = []
+    for path in sorted((PACKAGE / layer).rglob("*.py")):
+        for line, module in _imports(path):
+            if any(module == f or module.startswith(f + ".") for f in forbidden):
+                bad.append(f"{path.relative_to(PACKAGE.parent)}:{line} imports {module}")
+    return bad
+
+
+@pytest.mark.parametrize("layer", sorted(FORBIDDEN))
+def test_layer_imports_point_down(layer: str) -> None:
+    assert (PACKAGE / layer).is_dir(), f"no layer {layer}"
+    assert _violations(layer) == []
+
+
+def test_the_checker_sees_lazy_imports(tmp_path: Path) -> None:
+    """A function-level import is found (the checker cannot pass by missing them)."""
+    f = tmp_path / "m.py"
+    f.write_text("def f():\n    from pgswarm.behaviors.base import Status\n    return Status\n")
+    assert _imports(f) == [(2, "pgswarm.behaviors.base")]
+
+
+def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
+    """MuJoCo for the world is the twin's (pgswarm/sim); the arm's IK (mink) loads the model."""
+    allowed = ("sim", "grasp", "commands", "models.py")
+    bad = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE)
+        if rel.parts[0] in allowed:
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            if any(n == "mujoco" or n.startswith("mujoco.") for n in names):
+                bad.append(f"{rel}:{node.lineno}")
+    assert bad == []
