@@ -59,11 +59,13 @@ from pgswarm.world import World
 
 __all__ = [
     "EVENT_FORMS",
+    "OUTCOMES",
     "PERCEPTION_LEVELS",
     "WORLDS",
     "ChurnEvent",
     "CountEvent",
     "EventHook",
+    "Outcome",
     "Perception",
     "RemoveEvent",
     "RunOptions",
@@ -80,8 +82,8 @@ __all__ = [
 
 WorldName = Literal["flat", "twin"]
 WORLDS: tuple[WorldName, ...] = ("flat", "twin")
-Perception = Literal["oracle", "camera"]
-PERCEPTION_LEVELS: tuple[Perception, ...] = ("oracle", "camera")
+Perception = Literal["oracle", "camera", "truth"]
+PERCEPTION_LEVELS: tuple[Perception, ...] = ("oracle", "camera", "truth")
 """Perception levels a twin run offers (the flat world has no perception to choose)."""
 EVENT_FORMS = (
     "remove-COLOUR@stepK[+D]",
@@ -94,9 +96,34 @@ NOTIFY_PATIENCE = 40.0
 """How long a due sensor notification waits for an agent in range before the run may end [s]."""
 SENSOR_PERIOD = 1.0
 """Once switched on, the external sensor reports fresh counts this often [s]."""
+Outcome = Literal[
+    "completed", "tick_limit", "goal_not_held", "no_agents", "replan_storm", "interrupted"
+]
+"""How a run ended.
+
+completed: every agent is done **and** the world holds the goal (the initial plan's effects,
+from ground truth); tick_limit: ``max_ticks`` ran out first; goal_not_held: every agent
+believes the goal reached, but the world does not hold it; no_agents: events removed every
+agent; replan_storm: the agents kept replanning without a brick moving (see
+:data:`STORM_WINDOW`); interrupted: stopped from outside (Ctrl-C) before any of these.
+"""
+OUTCOMES: tuple[Outcome, ...] = (
+    "completed",
+    "tick_limit",
+    "goal_not_held",
+    "no_agents",
+    "replan_storm",
+    "interrupted",
+)
+STORM_WINDOW = 100
+"""Replanning storm: over a window of this many ticks, more than :data:`STORM_REPLANS` replans
+per agent while no brick was delivered anywhere [ticks]."""
+STORM_REPLANS = 20
+"""Replans per agent within :data:`STORM_WINDOW` that make a storm (a healthy run replans a
+handful of times in all)."""
 DEFAULT_PERIOD = 500
 """Deliveries are counted per period of this many ticks when no churn event sets the period."""
-LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe")
+LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe", "removal")
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""
 
 
@@ -237,9 +264,10 @@ class RunOptions:
 class RunResult:
     """The outcome of a run; :meth:`to_json` gives the result file (deterministic by seed).
 
-    completed: every agent is done (what the swarm believes); world_goal: the initial plan's
-    effects hold in the world (ground truth; None when the world cannot tell);
-    ticks: ticks run (to completion when completed); dt: tick [s]; deliveries: successes
+    outcome: how the run ended (see :data:`Outcome`); completed: outcome == 'completed', i.e.
+    every agent is done and the world holds the goal; world_goal: the initial plan's effects
+    hold in the world (ground truth; None when the world cannot tell); agents_done: every agent
+    believes the goal reached; ticks: ticks run (to the end of the run); dt: tick [s]; deliveries: successes
     reported by behaviours (tokens), by destination and colour; periods: deliveries per period
     with the agent count during it; replans: replans summed over every agent that ran;
     agreement: the final epochs and plans of the agents; events: what the run's events did.
@@ -251,7 +279,9 @@ class RunResult:
     fidelity: str
     seed: int
     options: dict[str, Any]
+    outcome: Outcome
     completed: bool
+    agents_done: bool
     ticks: int
     dt: float
     agents_initial: int
@@ -321,7 +351,7 @@ def prepare_scenario(scenario: Scenario, layout_name: str, bricks_per_area: int 
 class _Counted:
     """Wraps a behaviour to count its successes (the run's deliveries)."""
 
-    __slots__ = ("_inner", "_key", "_sink", "name", "observed")
+    __slots__ = ("_inner", "_key", "_sink", "name", "observed", "removed")
 
     def __init__(self, inner: Behavior, key: tuple[str, str], sink: list[tuple[str, str]]):
         self._inner = inner
@@ -331,6 +361,9 @@ class _Counted:
         observed = getattr(inner, "observed", None)
         if observed is not None:
             self.observed = observed  # the executive reads the behaviour's observations
+        removed = getattr(inner, "removed", None)
+        if removed is not None:
+            self.removed = removed  # and the bricks it took out of rows
 
     def tick(self) -> Status:
         status = self._inner.tick()
@@ -427,6 +460,10 @@ class _Swarm:
         self.retired_replans += agent.replans
         self.radio.remove(robot_id)
         self.world.remove_robot(robot_id)
+
+    def replans(self) -> int:
+        """Replans so far, summed over every agent that ran (removed ones included)."""
+        return self.retired_replans + sum(a.replans for a in self.agents.values())
 
     def remove_random(self, n: int) -> None:
         """Remove n agents (at most all), each drawn uniformly from those in the run."""
@@ -708,42 +745,66 @@ def build(opts: RunOptions) -> _Run:
     return _Run(opts, scenario, layout_name, program, world, radio, swarm, hooks, periods)
 
 
-def loop(run: _Run, progress: Callable[[int, int, int], None] | None = None) -> tuple[bool, int]:
-    """Tick the run until every agent is done and no event waits, or ``opts.max_ticks``.
+def _goal_check(program: SwarmProgram) -> Callable[[Mapping[tuple[str, str], int]], bool] | None:
+    """Whether the world's area counts hold the initial plan's effects; None when the world
+    cannot tell (no plan, or a behaviour whose effect the counts do not show)."""
+    plan = program.plan_for(program.problem.initial)
+    if plan is None:
+        return None
+    try:
+        return _step_done_fn(program, len(plan.steps))
+    except ConfigError:
+        return None
 
+
+def loop(run: _Run, progress: Callable[[int, int, int], None] | None = None) -> tuple[Outcome, int]:
+    """Tick the run until it ends (see :data:`Outcome`) or ``opts.max_ticks``.
+
+    The run ends when no agent is left, when every agent is done and no event waits (completed
+    if the world holds the goal, else goal_not_held), or in a replanning storm.
     progress: called as progress(tick, deliveries, agents) every 100 ticks.
-    Returns (completed, ticks run).
+    Returns (outcome, ticks run). Ctrl-C (KeyboardInterrupt) ends it as 'interrupted'.
     """
     swarm, world, radio = run.swarm, run.world, run.radio
+    goal = _goal_check(run.program)
     now = 0
-    for now in range(run.opts.max_ticks):
-        for hook in run.hooks:
-            hook.before_tick(run, now)
-        for agent_id, agent in swarm.agents.items():
-            agent.tick(radio.port(agent_id), now)
-        world.step()
-        radio.deliver(world.positions(), now)
-        if progress is not None and now % 100 == 0:
-            progress(now, len(swarm.sink), len(swarm.agents))
-        if all(a.done for a in swarm.agents.values()) and not any(
-            h.waiting(now) for h in run.hooks
-        ):
-            return True, now + 1
-    return False, now + 1
+    storm_replans, storm_delivered = 0, 0
+    try:
+        for now in range(run.opts.max_ticks):
+            for hook in run.hooks:
+                hook.before_tick(run, now)
+            if not swarm.agents:
+                return "no_agents", now + 1
+            for agent_id, agent in swarm.agents.items():
+                agent.tick(radio.port(agent_id), now)
+            world.step()
+            radio.deliver(world.positions(), now)
+            if progress is not None and now % 100 == 0:
+                progress(now, len(swarm.sink), len(swarm.agents))
+            if all(a.done for a in swarm.agents.values()) and not any(
+                h.waiting(now) for h in run.hooks
+            ):
+                held = goal is None or goal(world.area_counts())
+                return ("completed" if held else "goal_not_held"), now + 1
+            if now % STORM_WINDOW == STORM_WINDOW - 1:
+                replans = swarm.replans()
+                delivered = len(world.deliveries)
+                storm = replans - storm_replans > STORM_REPLANS * len(swarm.agents)
+                if storm and delivered == storm_delivered:
+                    return "replan_storm", now + 1
+                storm_replans, storm_delivered = replans, delivered
+    except KeyboardInterrupt:
+        return "interrupted", now + 1
+    return "tick_limit", now + 1
 
 
-def summarise(run: _Run, completed: bool, ticks: int) -> RunResult:
-    """The run's result after ``ticks`` ticks."""
+def summarise(run: _Run, outcome: Outcome, ticks: int) -> RunResult:
+    """The run's result after ``ticks`` ticks that ended as ``outcome``."""
     for hook in run.hooks:
         hook.after_run(run, ticks)
     program, world, swarm, opts = run.program, run.world, run.swarm, run.opts
-    plan = program.plan_for(program.problem.initial)
-    world_goal = None
-    if plan is not None:
-        try:
-            world_goal = _step_done_fn(program, len(plan.steps))(world.area_counts())
-        except ConfigError:
-            world_goal = None  # a behaviour whose effect the world cannot check
+    goal = _goal_check(program)
+    world_goal = None if goal is None else goal(world.area_counts())
     deliveries: dict[str, dict[str, int]] = {}
     for dest, colour in swarm.sink:
         by = deliveries.setdefault(dest, {})
@@ -767,7 +828,9 @@ def summarise(run: _Run, completed: bool, ticks: int) -> RunResult:
         fidelity=world.fidelity,
         seed=opts.seed,
         options=options,
-        completed=completed,
+        outcome=outcome,
+        completed=outcome == "completed",
+        agents_done=bool(swarm.agents) and all(a.done for a in swarm.agents.values()),
         ticks=ticks,
         dt=world.dt,
         agents_initial=opts.agents if opts.agents is not None else world.layout.robots,
@@ -775,7 +838,7 @@ def summarise(run: _Run, completed: bool, ticks: int) -> RunResult:
         deliveries_total=len(swarm.sink),
         deliveries=deliveries,
         periods=run.periods.rows,
-        replans=swarm.retired_replans + sum(a.replans for a in swarm.agents.values()),
+        replans=swarm.replans(),
         agreement={
             "agreed": len(epochs) == 1,
             "epochs": epochs,
@@ -795,8 +858,8 @@ def run(
     opts: RunOptions,
     progress: Callable[[int, int, int], None] | None = None,
 ) -> RunResult:
-    """Run one scenario to completion (or opts.max_ticks): :func:`build`, :func:`loop`,
-    :func:`summarise`.
+    """Run one scenario until it ends (see :data:`Outcome`): :func:`build`, :func:`loop`,
+    :func:`summarise`. Ctrl-C during the loop gives a result with outcome 'interrupted'.
 
     progress: called as progress(tick, deliveries, agents) every 100 ticks (e.g. a tqdm bar).
 
@@ -804,8 +867,8 @@ def run(
         ConfigError: unknown world, layout or scenario; bad events or options.
     """
     built = build(opts)
-    completed, ticks = loop(built, progress)
-    return summarise(built, completed, ticks)
+    outcome, ticks = loop(built, progress)
+    return summarise(built, outcome, ticks)
 
 
 def default_json_path(result: RunResult) -> Path:

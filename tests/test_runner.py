@@ -5,16 +5,23 @@ from __future__ import annotations
 import json
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from pgswarm.errors import ConfigError
 from pgswarm.executive import Agent
 from pgswarm.runner import (
+    OUTCOMES,
     ChurnEvent,
     CountEvent,
+    EventHook,
     RemoveEvent,
     RunOptions,
+    build,
+    loop,
     parse_events,
     run,
+    summarise,
 )
 
 # The replanned plans the paper reports (section 4.3), as prefixes of the new plans' text.
@@ -243,7 +250,8 @@ def test_twin_run_completes_brick_layering_and_repeats_bit_for_bit() -> None:
     result = run(opts)
     check_complete(result, 1)
     assert result.layout == "physical" and result.dt == 0.05
-    assert result.fidelity == "twin (perception oracle, grasp physics)"
+    assert result.fidelity.startswith("twin (perception oracle (noise model noise_model.yaml ")
+    assert result.fidelity.endswith(", grasp physics)")
     assert result.deliveries_total == 4
     assert {e["agent"] for e in result.log} == {"r0", "r1"}
     assert result.plans()[0].count("fill-area") == 4
@@ -303,3 +311,132 @@ def test_full_robustness_churn_4_to_64() -> None:
     )
     check_complete(result, 64)
     assert len({p["agents"] for p in result.periods}) > 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_readme_adaptability_example_reaches_the_world_goal(seed: int) -> None:
+    """`pgswarm run brick_layering --agents 32 --events remove-red@step2+200` printed
+    "completed" with area3 holding 41 of its 64 greens (seeds 0-2): robots clearing area3 in
+    front of area1 took greens out that the inherited fill-area3 count still held. Removal
+    tokens now take them off the count, so the swarm refills area3."""
+    result = run(
+        RunOptions("brick_layering", agents=32, seed=seed, events=("remove-red@step2+200",))
+    )
+    assert result.outcome == "completed"
+    check_complete(result, 64)
+    assert any(e["kind"] == "removal" for e in result.log)
+
+
+def test_every_agent_removed_is_no_agents_not_completed() -> None:
+    result = run(
+        RunOptions("brick_layering", layout="physical", agents=4, events=("agents-4@tick10",))
+    )
+    assert result.outcome == "no_agents" and not result.completed
+    assert result.agents_final == 0 and result.ticks == 11
+
+
+class _TakeRedWhenDone(EventHook):
+    """A test event: once every agent is done, silently take the red row out of the world
+    (no sensor tells the agents); it holds the run open until it has."""
+
+    def __init__(self) -> None:
+        self.taken = False
+
+    def before_tick(self, run, now: int) -> None:  # type: ignore[no-untyped-def]
+        agents = run.swarm.agents.values()
+        if not self.taken and agents and all(a.done for a in agents):
+            self.taken = run.world.remove_from_areas("red") > 0
+
+    def waiting(self, now: int) -> bool:
+        return not self.taken
+
+
+def test_agents_done_without_the_world_goal_is_reported_as_such() -> None:
+    built = build(RunOptions("brick_layering", layout="physical", agents=4, seed=1))
+    built.hooks.append(_TakeRedWhenDone())
+    outcome, ticks = loop(built)
+    result = summarise(built, outcome, ticks)
+    assert result.outcome == "goal_not_held"
+    assert result.agents_done and not result.completed and result.world_goal is False
+
+
+def test_a_run_interrupted_by_ctrl_c_gives_a_partial_result() -> None:
+    built = build(RunOptions("brick_layering", layout="physical", agents=4, seed=1))
+
+    def interrupt(tick: int, deliveries: int, agents: int) -> None:
+        if tick >= 100:
+            raise KeyboardInterrupt
+
+    outcome, ticks = loop(built, progress=interrupt)
+    result = summarise(built, outcome, ticks)
+    assert result.outcome == "interrupted" and not result.completed and result.ticks == 101
+    assert json.loads(result.to_json())["outcome"] == "interrupted"
+
+
+_EVENTS = st.one_of(
+    st.builds(
+        lambda c, k, d: f"remove-{c}@step{k}+{d}",
+        st.sampled_from(["red", "yellow", "green"]),
+        st.integers(1, 4),
+        st.integers(0, 60),
+    ),
+    st.builds(lambda t, n: f"agents-{n}@tick{t}", st.integers(0, 400), st.integers(1, 3)),
+    st.builds(lambda t, n: f"agents+{n}@tick{t}", st.integers(0, 400), st.integers(1, 3)),
+    st.builds(lambda p, lo: f"churn:{p}:{lo}-{lo + 3}", st.integers(50, 300), st.integers(1, 3)),
+)
+
+
+@settings(
+    max_examples=10,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    st.lists(_EVENTS, max_size=3).filter(lambda es: sum(e.startswith("churn") for e in es) <= 1),
+    st.integers(1, 6),
+    st.integers(0, 2**16),
+)
+def test_completed_always_means_the_world_holds_the_goal(
+    events: list[str], agents: int, seed: int
+) -> None:
+    """Over random mixes of removals, joins, leaves and churn: whatever the outcome, a run
+    that says completed has its bricks where the goal says, and one whose world holds the
+    goal at the end with every agent done says completed."""
+    result = run(
+        RunOptions(
+            "brick_layering",
+            layout="physical",
+            agents=agents,
+            seed=seed,
+            events=tuple(events),
+            max_ticks=6_000,
+        )
+    )
+    assert result.outcome in OUTCOMES
+    if result.completed:
+        assert result.world_goal is True and result.agents_done
+    if result.outcome == "goal_not_held":
+        assert result.world_goal is False and result.agents_done
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("step", [2, 3, 4])
+def test_adaptability_reaches_the_world_goal_over_20_seeds(step: int) -> None:
+    """The paper's adaptability setting (32 agents, 256 bricks, notice 200 ticks after the
+    step), seeds 0-19: every run completes with the world goal held."""
+    for seed in range(20):
+        result = run(
+            RunOptions(
+                "brick_layering", agents=32, seed=seed, events=(f"remove-red@step{step}+200",)
+            )
+        )
+        assert result.outcome == "completed", (seed, result.outcome, result.area_counts)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("churn", ["churn:500:4-64", "churn:500:4-64:x2"])
+def test_churn_reaches_the_world_goal_over_20_seeds(churn: str) -> None:
+    for seed in range(20):
+        result = run(RunOptions("brick_layering", agents=8, seed=seed, events=(churn,)))
+        assert result.outcome == "completed", (seed, result.outcome, result.area_counts)

@@ -10,6 +10,11 @@ Optional: a behaviour may also offer ``observed() -> int``, the successes that i
 sensing shows reached (collect(): the destination's slot count once every slot was seen
 occupied; 0: nothing established). The executive turns a value above its count into an
 observation token (see pgswarm/executive/README.md).
+
+Optional: ``removed() -> list[tuple[str, str]]``, the (area, colour) of every brick the robot
+took out of a row since the last call, other than the bricks its own action is there to take
+out (its source area's item). The executive turns each into a removal token of the action that
+fills that row with that colour, so that the swarm's counts follow the world down as well as up.
 """
 
 from __future__ import annotations

@@ -174,11 +174,29 @@ class Collect:
         self._wait_at = (0.0, 0.0)
         self._observed = 0
         self._visits = 0  # VISIT phases entered
+        self._events_read = len(skills.events)  # skill events before this behaviour began
 
     def observed(self) -> int:
         """Successes that the robot's own sensing shows reached: the destination's slot count
         once every slot has been seen occupied, else 0 (see the module doc)."""
         return self._observed
+
+    def removed(self) -> list[tuple[str, str]]:
+        """(area, colour) of each brick this robot picked out of a row since the last call,
+        but for its source area's item (taking those out is this action's job); see
+        pgswarm.behaviors.base."""
+        events = self.skills.events
+        out = [
+            (e.area, e.colour)
+            for e in events[self._events_read :]
+            if e.kind == "picked"
+            and e.area is not None
+            and e.area != FIELD
+            and e.colour is not None
+            and not (e.area == self.source and e.colour == self.item)
+        ]
+        self._events_read = len(events)
+        return out
 
     @classmethod
     def from_params(

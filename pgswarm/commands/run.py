@@ -57,9 +57,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--perception",
         default="oracle",
+        choices=("oracle", "camera", "truth"),
         help=(
-            "twin only: oracle (default; ground truth through named accessors) or camera "
-            "(rendered RGB-D: AprilTag localisation, brick detector, ~15x slower)"
+            "twin only: oracle (default; ground truth plus the noise model fitted from the "
+            "camera pipeline), camera (rendered RGB-D: AprilTag localisation, brick detector, "
+            "~15x slower) or truth (noise-free ground truth, for debugging)"
         ),
     )
     p.add_argument("--agents", type=int, default=None, help="number of agents (layout default)")
@@ -86,6 +88,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     """Run, print the summary, write JSON (and PNG). Exit 0 when the run completed, else 3."""
+    from pgswarm.exit_codes import OUTCOME_EXIT
     from pgswarm.runner import RunOptions, default_json_path, run
 
     if args.max_ticks < 1:
@@ -123,7 +126,14 @@ def run_command(args: argparse.Namespace) -> int:
             bar.close()
     wall = time.perf_counter() - start
     json_path = result.write(args.json or default_json_path(result))
-    state = "completed" if result.completed else "NOT completed (tick limit)"
+    state = {
+        "completed": "completed (world goal held)",
+        "tick_limit": "NOT completed: tick limit reached",
+        "goal_not_held": "NOT completed: agents done but the world does not hold the goal",
+        "no_agents": "NOT completed: no agents left",
+        "replan_storm": "NOT completed: replanning storm (no progress)",
+        "interrupted": "interrupted",
+    }[result.outcome]
     print(
         f"{result.scenario} [{result.layout}] world={result.world} fidelity={result.fidelity} "
         f"agents={result.agents_initial} seed={result.seed}: {state}"
@@ -142,7 +152,7 @@ def run_command(args: argparse.Namespace) -> int:
     if args.png is not None and result.world_state is not None:
         _draw(result.world_state, args.png)
         print(f"  picture: {args.png}")
-    return 0 if result.completed else 3
+    return OUTCOME_EXIT[result.outcome]
 
 
 def _draw(world: object, path: str) -> None:

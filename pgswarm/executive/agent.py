@@ -115,6 +115,7 @@ class Agent:
         self._behavior: Behavior | None = None
         self._behavior_action: GroundAction | None = None
         self._observed: Callable[[], int] | None = None  # the behaviour's observed(), if any
+        self._removed: Callable[[], list[tuple[str, str]]] | None = None  # its removed()
         self._observed_sent: dict[tuple[str, str], int] = {}
         self._unsolvable_logged = False
         # M_pred, grounded: atoms, their truth values and which counts each one reads.
@@ -315,11 +316,15 @@ class Agent:
             self._behavior = self.make_behavior(ground.behavior, ground.params)
             self._behavior_action = ground
             self._observed = getattr(self._behavior, "observed", None)
+            self._removed = getattr(self._behavior, "removed", None)
         status = self._behavior.tick()
         if self._observed is not None:
             seen = self._observed()
             if seen > 0:
                 self._observe(ground, seen, now)
+        if self._removed is not None:
+            for area, colour in self._removed():
+                self._remove(area, colour, now)
         if status is Status.SUCCESS:
             token = Token(self.agent_id, self._serial, self.record.id, ground.key)
             self._serial += 1
@@ -347,12 +352,35 @@ class Agent:
         if self.log is not None:
             self.log.record(now, self.agent_id, "observe", f"{key} >= {seen} epoch={rec_id}")
 
+    def _remove(self, area: str, colour: str, now: int) -> None:
+        """[choice] This robot took a ``colour`` brick out of ``area`` (not as its action's
+        job): every action of the current plan that fills ``area`` with ``colour`` and counts
+        more than zero in this epoch gets a removal token, so a row emptied again (a robot
+        clearing the rows in front of its own destination) no longer counts as filled. The
+        check for a positive count keeps a stray that no success ever counted from pushing a
+        count below the bricks really laid."""
+        for step in self._plan_ground:
+            for ground in step:
+                params = ground.params
+                if params.get("destination") != area or params.get("item") != colour:
+                    continue
+                if self.count(ground.key) <= 0:
+                    continue
+                token = Token(self.agent_id, self._serial, self.record.id, ground.key, removal=True)
+                self._serial += 1
+                self._add(token)
+                if self.log is not None:
+                    self.log.record(
+                        now, self.agent_id, "removal", f"{ground.key} epoch={token.epoch}"
+                    )
+
     def _stop_behavior(self) -> None:
         if self._behavior is not None:
             self._behavior.stop()
             self._behavior = None
             self._behavior_action = None
             self._observed = None
+            self._removed = None
 
     # ------------------------------------------------------------------ completion
 

@@ -33,7 +33,9 @@ class Token(NamedTuple):
     the robot's own sensing showed the action's target reached as if by N successes (e.g.
     every one of an area's 64 slots seen occupied). An observation is not a success: it
     raises the action's count to at least N in its epoch (a floor), it does not add to it.
-    It travels, merges and is repaired exactly like a success token.
+    removal: True for a *removal*: a brick that the action had put in place was taken out
+    again (e.g. a robot cleared a row in front of its own destination); it takes one from
+    the action's count in its epoch. All three kinds travel, merge and are repaired alike.
     """
 
     agent: str
@@ -41,6 +43,7 @@ class Token(NamedTuple):
     epoch: str
     action: str
     observed: int = 0
+    removal: bool = False
 
 
 Digest = Mapping[str, tuple[int, frozenset[int]]]
@@ -75,8 +78,9 @@ def _token_hash(origin: int, serial: int) -> int:
 class TokenSet:
     """A grow-only set of tokens with incremental per-(epoch, action) counts and floors.
 
-    Success tokens add to :meth:`count`; observation tokens (``observed > 0``) set
-    :meth:`floor` (a max, so merging stays idempotent and order-free).
+    Success tokens add one to :meth:`count` and removal tokens take one from it (successes
+    minus removals: still independent of the order tokens arrive in); observation tokens
+    (``observed > 0``) set :meth:`floor` (a max, so merging stays idempotent and order-free).
 
     Counting is O(1); adding is O(1) amortised. ``version`` increases by one for every token
     that was new, so callers can cache anything derived from the set.
@@ -133,7 +137,7 @@ class TokenSet:
         if token.observed > 0:
             self._floors[key] = max(self._floors.get(key, 0), token.observed)
         else:
-            self._counts[key] = self._counts.get(key, 0) + 1
+            self._counts[key] = self._counts.get(key, 0) + (-1 if token.removal else 1)
         self.fingerprint = (self.fingerprint + _token_hash(self._crc[agent], serial)) & _MASK
         self.version += 1
         return True
@@ -157,7 +161,7 @@ class TokenSet:
         return out
 
     def count(self, epoch: str, action: str) -> int:
-        """Number of tokens for ``action`` (PDDL text) produced in ``epoch``."""
+        """Successes minus removals of ``action`` (PDDL text) produced in ``epoch``."""
         return self._counts.get((epoch, action), 0)
 
     def floor(self, epoch: str, action: str) -> int:

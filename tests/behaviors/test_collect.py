@@ -244,3 +244,41 @@ def test_rows_in_front_of_the_destination_are_the_ones_nearer_the_field() -> Non
         "area3": {"area4"},
         "area4": set(),
     }
+
+
+def test_bricks_taken_out_of_other_rows_are_reported_as_removals() -> None:
+    """A robot filling area1 clears a green lying in area2 in front of it: collect reports
+    (area2, green) once, so the executive can take it off area2's count; picks from its own
+    source area of its item are its job and are not reported."""
+    layout = load_scenario("brick_layering").layout("physical")
+    world = FlatWorld(layout, seed=0, bricks_per_colour=2)
+    slots = layout.areas["area2"].slots()
+    green = next(i for i, (c, *_r) in enumerate(world.bricks()) if c == "green")
+    sx, sy = float(slots[0, 0]), float(slots[0, 1])
+    world.set_brick(green, sx, sy - 0.25)
+    helper = world.add_agent("b", (sx, sy - 0.3))
+    for skill in (lambda: helper.pick(green), lambda: helper.place("area2", 0)):
+        while (status := skill()) is Status.RUNNING:
+            world.step()
+        assert status is Status.SUCCESS
+    world.remove_robot("b")
+    assert world.area_counts()[("area2", "green")] == 1
+    robot = world.add_agent("a", (sx, sy - 0.3))
+    fill = Collect(robot, "red", "field", "area1", np.random.default_rng(0))
+    reported: list[tuple[str, str]] = []
+    for _ in range(2000):
+        fill.tick()
+        world.step()
+        reported += fill.removed()
+        if reported and robot.holding() is None:
+            break
+    assert reported == [("area2", "green")]
+    assert world.area_counts()[("area2", "green")] == 0
+    assert fill.removed() == []  # drained
+    # Emptying area1 of red is the action's job: no removals.
+    world2 = FlatWorld(tiny_layout(red=3, green=0), seed=2)
+    robot2 = world2.add_agent("a", (0.0, -0.5))
+    run_until(world2, [Collect(robot2, "red", "field", "area1", np.random.default_rng(0))], 3, 3000)
+    empty = Collect(robot2, "red", "area1", "field", np.random.default_rng(1))
+    run_until(world2, [empty], 3, 3000)
+    assert empty.removed() == []

@@ -60,15 +60,14 @@ def test_tick_limit_exit_code(tmp_path: Path, capsys: pytest.CaptureFixture[str]
             *("--max-ticks", "20", "--json", str(tmp_path / "r.json"), "--quiet"),
         ]
     )
-    assert code == 3
-    assert "NOT completed" in capsys.readouterr().out
+    assert code == 4  # EXIT_TICK_LIMIT
+    assert "NOT completed: tick limit reached" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(
     ("args", "message"),
     [
         (["--world", "twin", "--events", "churn:500:2-4"], "cannot add agents during a run"),
-        (["--world", "twin", "--perception", "sonar"], "unknown perception 'sonar'"),
         (["--events", "remove-red@later"], "valid forms: remove-COLOUR@stepK[+D]"),
         (["--layout", "tiny"], "no layout 'tiny'; layouts: 'large', 'physical'"),
         (["--bricks-per-area", "0"], "bricks per area must be >= 1"),
@@ -81,6 +80,15 @@ def test_bad_input_exits_1_with_a_clear_message(
     code = main(["run", "brick_layering", "--json", str(tmp_path / "x.json"), *args])
     assert code == 1
     assert message in capsys.readouterr().err
+
+
+def test_an_unknown_perception_level_is_a_usage_error_listing_the_levels(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "brick_layering", "--world", "twin", "--perception", "sonar"])
+    assert exc.value.code == 2
+    assert "invalid choice: 'sonar'" in capsys.readouterr().err
 
 
 def test_unknown_scenario(capsys: pytest.CaptureFixture[str]) -> None:

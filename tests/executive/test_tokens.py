@@ -131,3 +131,17 @@ def test_observations_are_floors_not_successes():
     assert Token("b", 0, *key, observed=64) in s.missing(TokenSet().digest(), 10)
     again = TokenSet(list(s))
     assert again.floor(*key) == 64 and again.count(*key) == 3
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.booleans(), min_size=1, max_size=30), st.randoms(use_true_random=False))
+def test_removals_take_one_each_in_any_order(kinds: list[bool], rnd) -> None:
+    """Successes minus removals, whatever order the tokens arrive in (gossip order)."""
+    key = ("e0", "(fill-area3 green-brick)")
+    tokens = [Token("a", i, *key, removal=r) for i, r in enumerate(kinds)]
+    shuffled = list(tokens)
+    rnd.shuffle(shuffled)
+    want = sum(-1 if r else 1 for r in kinds)
+    assert TokenSet(tokens).count(*key) == want
+    assert TokenSet(shuffled).count(*key) == want
+    assert TokenSet(shuffled).union(TokenSet(tokens)).count(*key) == want  # idempotent
