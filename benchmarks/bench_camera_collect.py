@@ -2,7 +2,7 @@
 
 The paper's physical layout (``load_scenario("brick_layering").layout("physical")``: 16 bricks,
 4 red scattered in the field), one robot, physics grasping. The robot's skills are rebuilt over
-:func:`pgswarm.sim.camera_perception.camera_sources` (pose from wheel odometry + AprilTag fixes,
+:func:`pgswarm.perception.camera_sources.camera_sources` (pose from wheel odometry + AprilTag fixes,
 bricks from the shipped detector + depth, grasp poses from the camera estimator): the robot does
 not know where it starts (the tags fix it) and never sees ground truth. Ground truth is used
 here only to score: every 1 s of simulated time the pose estimate is compared with the true

@@ -1,6 +1,7 @@
 """One twin robot's collect() in physics, over seeds: how often it finishes, and how fast.
 
-Two tasks on the paper's physical layout (16 bricks, oracle perception, physics grasping):
+Two tasks on the paper's physical layout (16 bricks, oracle perception by default, physics
+grasping):
 
 - ``fill``: collect(red, field, area1): the 4 red bricks lie scattered in the field among
   the 12 others (seeded placement); done when all 4 are delivered into area1.
@@ -29,8 +30,8 @@ from typing import Any
 TASKS = ("fill", "empty")
 
 
-def one(job: tuple[str, int, float]) -> dict[str, Any]:
-    """Run one (task, seed, budget [s]); the outcome as a dict."""
+def one(job: tuple[str, int, float, str]) -> dict[str, Any]:
+    """Run one (task, seed, budget [s], perception); the outcome as a dict."""
     import numpy as np
 
     from pgswarm.behaviors.collect import Collect
@@ -38,9 +39,9 @@ def one(job: tuple[str, int, float]) -> dict[str, Any]:
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.twin_world import TwinWorld
 
-    task, seed, budget = job
+    task, seed, budget, perception = job
     layout = load_scenario("brick_layering").layout("physical")
-    world = TwinWorld(layout, robots=1, seed=seed, perception="oracle")
+    world = TwinWorld(layout, robots=1, seed=seed, perception=perception)
     red = world.brick_handles("red")
     if task == "empty":
         for handle, (x, y) in zip(red, layout.areas["area1"].slots(), strict=True):
@@ -93,11 +94,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--task", nargs="+", choices=TASKS, default=list(TASKS))
     parser.add_argument("--budget", type=float, default=300.0, help="simulated s per run")
     parser.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    parser.add_argument(
+        "--perception",
+        choices=("oracle", "truth"),
+        default="oracle",
+        help="oracle (default: ground truth + the fitted noise model) or truth (noise-free)",
+    )
 
     args = parser.parse_args(argv)
-    jobs = [(task, seed, args.budget) for task in args.task for seed in _seeds(args.seeds)]
+    jobs = [
+        (task, seed, args.budget, args.perception)
+        for task in args.task
+        for seed in _seeds(args.seeds)
+    ]
     with Pool(args.jobs) as pool:
         results = pool.map(one, jobs)
+    print(f"perception {args.perception}")
     for task in args.task:
         rows = [r for r in results if r["task"] == task]
         done = [r for r in rows if r["moved"] == r["of"]]

@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--perception", choices=("oracle", "camera"), default="oracle")
+    parser.add_argument("--perception", choices=("oracle", "camera", "truth"), default="oracle")
     parser.add_argument("--write-baseline", action="store_true")
     args = parser.parse_args(argv)
     wall = time.perf_counter()

@@ -22,6 +22,7 @@ import numpy as np
 from pgswarm.errors import PgswarmError, choices
 
 __all__ = [
+    "ARM_BASE",
     "ARM_JOINTS",
     "ARM_LIMITS",
     "BASE_LIMITS",
@@ -39,6 +40,8 @@ __all__ = [
 ]
 
 ARM_JOINTS = ("waist", "shoulder", "elbow", "wrist_angle")
+ARM_BASE: tuple[float, float] = (0.111126, 0.0)
+"""(x, y) of the arm's waist axis in the robot frame [m] (locobot_px100 README, arm mount)."""
 # Position limits [rad] (px100.urdf.xacro).
 ARM_LIMITS: dict[str, tuple[float, float]] = {
     "waist": (-(math.pi - 1e-5), math.pi - 1e-5),

@@ -15,6 +15,7 @@ from typing import Literal, NamedTuple, Protocol, get_args
 import numpy as np
 
 __all__ = [
+    "BRICK_SIZE",
     "PERCEPTION_LEVELS",
     "BrickEstimate",
     "BrickObservation",
@@ -23,9 +24,14 @@ __all__ = [
     "PoseSource",
 ]
 
-PerceptionLevel = Literal["oracle", "camera"]
-"""Named perception options: ground truth through the twin's oracle accessors, or the camera."""
+PerceptionLevel = Literal["oracle", "camera", "truth"]
+"""Named perception options: ground truth through the twin's oracle accessors plus the noise model
+fitted from the camera pipeline (``oracle``), the camera (``camera``), or noise-free ground truth
+for debugging (``truth``)."""
 PERCEPTION_LEVELS: tuple[PerceptionLevel, ...] = get_args(PerceptionLevel)
+
+BRICK_SIZE: tuple[float, float, float] = (0.0318, 0.0636, 0.0192)
+"""Duplo 2x4 collision box: short side, long side, height [m]."""
 
 
 @dataclass(frozen=True)
@@ -70,7 +76,14 @@ class PoseSource(Protocol):
 
 
 class BrickSource(Protocol):
-    """What the robot's brick perception reports."""
+    """What the robot's brick perception reports.
+
+    Grasp sessions: the skills call :meth:`begin_grasp` before a pick's first
+    :meth:`estimate` call and :meth:`end_grasp` when the pick program finishes, whether it
+    succeeded, failed or was cancelled (another skill asked for, or the behaviour halted). A
+    camera source holds its camera on the brick in between (the estimates are then fresh
+    fits); oracle sources implement both as no-ops.
+    """
 
     perception: str
 
@@ -79,5 +92,15 @@ class BrickSource(Protocol):
         ...
 
     def estimate(self, handle: int) -> BrickEstimate | None:
-        """Fresh robot-frame pose of brick ``handle``, or None when it is not seen."""
+        """Fresh robot-frame pose of brick ``handle``, or None when it is not seen. (Outside a
+        grasp session on ``handle`` a camera source answers from its tracks.)"""
+        ...
+
+    def begin_grasp(self, handle: int) -> None:
+        """A pick of brick ``handle`` starts: its estimate() calls follow, until
+        :meth:`end_grasp`. A second begin ends a session on another brick."""
+        ...
+
+    def end_grasp(self) -> None:
+        """The pick program finished (success or not); no-op without a session."""
         ...

@@ -2,9 +2,9 @@
 
 :mod:`pgswarm.grasp.kinematics` (IK/FK) and :mod:`pgswarm.grasp.skills` (Approach, Pick, Place,
 Retreat) know only :class:`pgswarm.robot.Robot` and a brick pose estimate in the robot frame, so
-they run on any backend. :class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator` makes that
-estimate from the robot's own camera and odometry. The grasp benchmark's runner, which wires the
-twin to these skills, is :mod:`pgswarm.sim.grasp_trials`.
+they run on any backend. :class:`~pgswarm.perception.grasp_estimate.CameraBrickEstimator` (a
+perception module) makes that estimate from the robot's own camera and odometry. The grasp
+benchmark's runner, which wires the twin to these skills, is :mod:`pgswarm.sim.grasp_trials`.
 """
 
 from typing import TYPE_CHECKING
@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 from pgswarm._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from pgswarm.grasp.camera_estimate import CameraBrickEstimator, CameraEstimateConfig
     from pgswarm.grasp.kinematics import ARM_BASE, TOOL_SITE, ArmKinematics, IKError, IKResult
     from pgswarm.grasp.skills import (
         BRICK_SIZE,
@@ -40,8 +39,6 @@ __all__ = [
     "ArmKinematics",
     "ArmSkill",
     "BrickEstimate",
-    "CameraBrickEstimator",
-    "CameraEstimateConfig",
     "Carry",
     "GraspConfig",
     "IKError",
@@ -66,8 +63,6 @@ _EXPORTS: dict[str, str] = {
     "ArmKinematics": "pgswarm.grasp.kinematics",
     "ArmSkill": "pgswarm.grasp.skills",
     "BrickEstimate": "pgswarm.grasp.skills",
-    "CameraBrickEstimator": "pgswarm.grasp.camera_estimate",
-    "CameraEstimateConfig": "pgswarm.grasp.camera_estimate",
     "Carry": "pgswarm.grasp.skills",
     "GraspConfig": "pgswarm.grasp.skills",
     "IKError": "pgswarm.grasp.kinematics",

@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from pgswarm.errors import PgswarmError
-from pgswarm.robot import ARM_JOINTS, ARM_LIMITS
+from pgswarm.robot import ARM_BASE, ARM_JOINTS, ARM_LIMITS
 
 __all__ = [
     "ARM_BASE",
@@ -39,8 +39,6 @@ __all__ = [
 
 TOOL_SITE = "ee_gripper"
 """The site IK drives: between the finger tips [robot MJCF]."""
-ARM_BASE: tuple[float, float] = (0.111126, 0.0)
-"""(x, y) of the waist axis in the robot frame [m] (locobot_px100 README, arm mount)."""
 
 
 class IKError(PgswarmError):

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pgswarm.core.bricks import BrickEstimate
+from pgswarm.core.bricks import BRICK_SIZE, BrickEstimate
 from pgswarm.core.status import Status
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics, IKError
 from pgswarm.robot import ARM_JOINTS, GRIPPER_OPENING, Robot
@@ -55,9 +55,6 @@ __all__ = [
     "grasp_width",
     "on_its_side",
 ]
-
-BRICK_SIZE: tuple[float, float, float] = (0.0318, 0.0636, 0.0192)
-"""Duplo 2x4 collision box: short side, long side, height [m]."""
 
 FAILURES: tuple[str, ...] = ("missed", "slipped", "ik_failed", "timeout")
 """Failure names a skill reports in ``failure``."""

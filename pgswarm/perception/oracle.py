@@ -33,7 +33,7 @@ import yaml
 
 from pgswarm.errors import ConfigError
 from pgswarm.perception.camera import CameraIntrinsics
-from pgswarm.perception.pipeline import BrickObservation, PerceptionTick, camera_pose_in_world
+from pgswarm.perception.pipeline import FrameBrick, PerceptionTick, camera_pose_in_world
 
 __all__ = [
     "NOISE_MODEL_PATH",
@@ -336,7 +336,7 @@ class OraclePerception:
         bricks: Mapping[str, np.ndarray],
         intrinsics: CameraIntrinsics,
         estimate: np.ndarray | None = None,
-    ) -> tuple[BrickObservation, ...]:
+    ) -> tuple[FrameBrick, ...]:
         """Bricks the camera would report. bricks: name -> (3,) true centre [m] (the colour is
         the name up to its last ``_``, as in the twin: ``red_3``); visited in sorted name order
         so the draws do not depend on the mapping's order. estimate: (3,) the robot's own pose
@@ -368,7 +368,7 @@ class OraclePerception:
             if shift is not None:
                 position[:2] = shift[0] @ position[:2] + shift[1]
             out.append(
-                BrickObservation(
+                FrameBrick(
                     color=name.rsplit("_", 1)[0],
                     score=1.0,
                     box=(float(u), float(v), float(u), float(v)),
@@ -392,7 +392,7 @@ class OraclePerception:
         and, with bricks and intrinsics, the bricks in view placed through the noisy pose."""
         pose = self.pose(true_pose, stamp)
         loc = self.noise.localization
-        seen: tuple[BrickObservation, ...] = ()
+        seen: tuple[FrameBrick, ...] = ()
         if bricks is not None and intrinsics is not None:
             seen = self.bricks(true_pose, pan, tilt, bricks, intrinsics, estimate=pose)
         return PerceptionTick(

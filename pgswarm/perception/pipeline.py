@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -25,6 +24,8 @@ from pgswarm.errors import PgswarmError
 from pgswarm.perception.apriltag import TagDetector
 from pgswarm.perception.brick_localization import BrickFix, brick_position
 from pgswarm.perception.camera import CameraIntrinsics
+from pgswarm.perception.detector.boxes import Detection
+from pgswarm.perception.detector.protocol import BoxDetector
 from pgswarm.perception.extrinsics import camera_in_robot, robot_pose_from_camera
 from pgswarm.perception.localization import LocalizationConfig, PoseFilter, relative_motion
 from pgswarm.perception.tag_map import TagMap
@@ -32,13 +33,9 @@ from pgswarm.perception.tag_pose import estimate_camera_pose
 from pgswarm.robot import CameraFrame, Odometry
 from pgswarm.scenario import BRICK_COLORS
 
-if TYPE_CHECKING:  # the detector package imports torch; the pipeline needs only the box type
-    from pgswarm.perception.detector.boxes import Detection
-
 __all__ = [
     "TWIN_LOCALIZATION",
-    "BoxDetector",
-    "BrickObservation",
+    "FrameBrick",
     "PerceptionPipeline",
     "PerceptionTick",
     "PipelineConfig",
@@ -57,13 +54,6 @@ TWIN_LOCALIZATION = LocalizationConfig(
 """Filter noise for the twin's camera and wheels: tag fixes measured at ~1 cm / ~0.5 deg RMS at
 0.5-2 m (320x240, 12 cm tags), odometry drift ~2 cm/m and ~0.05 rad/m + 0.02 rad/rad (the
 std per metre / radian is set above these so that the filter does not over-trust the wheels)."""
-
-
-class BoxDetector(Protocol):
-    """Anything that finds bricks: ``detect((B, H, W, 3) uint8) -> detections per image``
-    (:class:`~pgswarm.perception.detector.BrickDetector` is one)."""
-
-    def detect(self, images: np.ndarray) -> list[list[Detection]]: ...
 
 
 @dataclass(frozen=True)
@@ -91,9 +81,11 @@ class PipelineConfig:
 
 
 @dataclass(frozen=True)
-class BrickObservation:
-    """A brick seen in one frame: colour (a BRICK_COLORS name), detector score, box (x0, y0, x1,
-    y1) [px], position (3,) world [m], range_m [m] from the camera, source ('floor'/'depth')."""
+class FrameBrick:
+    """A brick detected in one frame and placed in the world: colour (a BRICK_COLORS name),
+    detector score, box (x0, y0, x1, y1) [px], position (3,) world [m], range_m [m] from the
+    camera, source ('floor'/'depth'). (What a brick source reports to the skills, with a stable
+    handle, is :class:`pgswarm.core.bricks.BrickObservation`.)"""
 
     color: str
     score: float
@@ -110,7 +102,7 @@ class PerceptionTick:
     stamp: time [s]; pose: (3,) filtered x, y [m], yaw [rad]; std: (3,) its standard deviations;
     new_frame: a camera frame was processed; tags: ids detected and known to the map;
     fix: (3,) the robot pose fix of this frame, or None; fix_accepted: the filter took it;
-    bricks: brick observations of this frame (empty without a new frame).
+    bricks: the bricks detected in this frame (empty without a new frame).
     """
 
     stamp: float
@@ -120,7 +112,7 @@ class PerceptionTick:
     tags: tuple[int, ...] = ()
     fix: np.ndarray | None = None
     fix_accepted: bool = False
-    bricks: tuple[BrickObservation, ...] = field(default_factory=tuple)
+    bricks: tuple[FrameBrick, ...] = field(default_factory=tuple)
 
 
 def intrinsics_of(frame: CameraFrame) -> CameraIntrinsics:
@@ -148,8 +140,9 @@ class PerceptionPipeline:
 
     tag_map: the arena's tags; initial_pose: (3,) x, y [m], yaw [rad] where the robot starts
     (its odometry's origin is wherever the backend started it); initial_std: (3,) [m, m, rad];
-    tag_detector: a :class:`TagDetector` (one is made when None); brick_detector: finds brick
-    boxes in each new frame (None: bricks only from boxes passed to :meth:`tick`);
+    tag_detector: a :class:`TagDetector` (one is made when None); brick_detector: a
+    :class:`~pgswarm.perception.detector.protocol.BoxDetector` that finds brick boxes in each new
+    frame (None: bricks only from boxes passed to :meth:`tick`);
     config / localization: tuning (localization None: :data:`TWIN_LOCALIZATION`).
     """
 
@@ -265,7 +258,7 @@ class PerceptionPipeline:
         intrinsics: CameraIntrinsics | None = None,
         boxes: Sequence[Detection] | None = None,
         camera_pose: tuple[np.ndarray, np.ndarray] | None = None,
-    ) -> tuple[BrickObservation, ...]:
+    ) -> tuple[FrameBrick, ...]:
         """World positions of the bricks in one frame.
 
         boxes: given boxes (None: the brick detector's, or none without one); camera_pose:
@@ -294,7 +287,7 @@ class PerceptionPipeline:
                 continue
             color = BRICK_COLORS[det.label] if 0 <= det.label < len(BRICK_COLORS) else "unknown"
             out.append(
-                BrickObservation(
+                FrameBrick(
                     color=color,
                     score=float(det.score),
                     box=tuple(float(v) for v in det.box),  # type: ignore[arg-type]

@@ -10,8 +10,12 @@ runs :class:`~pgswarm.grasp.skills.Pick` (approach, pre-grasp, grasp, lift, carr
 the brick for ``hold`` seconds, :class:`~pgswarm.grasp.skills.Place` and
 :class:`~pgswarm.grasp.skills.Retreat`.
 
-Perception: ``oracle`` gives the skills the true brick pose (plus optional noise); ``camera``
-gives them :class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator` (detector + depth +
+Perception: ``truth`` gives the skills the true brick pose (plus optional ``oracle_noise``);
+``oracle`` the true pose plus the noise model fitted from the camera pipeline (the horizontal
+error of the band at the brick's camera range, redrawn every camera frame, as
+:meth:`pgswarm.sim.oracle_sources.OracleBricks.estimate`; the model has no brick-yaw term),
+plus optional ``oracle_noise``; ``camera``
+gives them :class:`~pgswarm.perception.grasp_estimate.CameraBrickEstimator` (detector + depth +
 odometry, the robot interface only): the arm first moves to the carry pose on the side away from
 the brick, the camera looks until two fixes (at most 3 s), and the estimator is updated every
 control tick of the skills; the trial tells it the target's colour and a rough position (truth
@@ -41,7 +45,6 @@ import numpy as np
 
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
-from pgswarm.grasp.camera_estimate import BoxDetector, CameraBrickEstimator
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics
 from pgswarm.grasp.skills import (
     BRICK_SIZE,
@@ -53,7 +56,11 @@ from pgswarm.grasp.skills import (
     Place,
     Retreat,
 )
+from pgswarm.perception.detector.protocol import BoxDetector
+from pgswarm.perception.grasp_estimate import CameraBrickEstimator
+from pgswarm.perception.oracle import NoiseModel
 from pgswarm.scenario import BRICK_COLORS, load_scenario
+from pgswarm.sim.oracle_sources import BrickFrameNoise, camera_position, load_noise_model
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
 from pgswarm.sim.twin_robot import TwinRobot, step_robots
 
@@ -70,7 +77,7 @@ __all__ = [
     "wilson_interval",
 ]
 
-PERCEPTION_LEVELS: tuple[str, ...] = ("oracle", "camera")
+PERCEPTION_LEVELS: tuple[str, ...] = ("oracle", "camera", "truth")
 FAILURE_MODES: tuple[str, ...] = (
     "ik_failed",
     "missed",
@@ -172,8 +179,9 @@ class TrialRunner:
 
     Args:
         seed: batch seed (trial i uses numpy's Generator seeded with (seed, i)).
-        perception: ``oracle`` (true brick pose in the robot frame, plus ``oracle_noise``) or
-            ``camera`` (:class:`~pgswarm.grasp.camera_estimate.CameraBrickEstimator`: the
+        perception: ``truth`` (true brick pose in the robot frame, plus ``oracle_noise``),
+            ``oracle`` (the same plus the fitted noise model's brick error, module doc) or
+            ``camera`` (:class:`~pgswarm.perception.grasp_estimate.CameraBrickEstimator`: the
             committed brick detector on the robot's RGB-D frames plus odometry; the trial tells
             it the target's colour and a rough position, the true one plus ``hint_noise``, only
             to choose among bricks of that colour; neighbours are obstacles as the camera sees
@@ -212,6 +220,10 @@ class TrialRunner:
         self._lights = model.light_diffuse.copy()
         self._robot_xy = np.array(layout.field.center)
         self.detector: BoxDetector | None = None
+        self.noise_model: NoiseModel | None = None
+        self.noise_label: str | None = None
+        if perception == "oracle":
+            self.noise_model, self.noise_label = load_noise_model()
         if perception == "camera":
             from pgswarm.perception.detector import BrickDetector
             from pgswarm.perception.detector import model as detector_model
@@ -220,7 +232,7 @@ class TrialRunner:
             if not weights.is_file():
                 raise ConfigError(
                     f"perception 'camera' needs the trained brick-detector weights "
-                    f"{weights}, which are missing; use --perception oracle",
+                    f"{weights}, which are missing; use --perception oracle or truth",
                     None,
                     "perception",
                 )
@@ -352,9 +364,19 @@ class TrialRunner:
         opts, robot, scene = self.options, self.robot, self.scene
         noise_rng = np.random.default_rng([self.seed, index, 1])
         start_neighbours = {n: scene.brick_pose(n)[:2].copy() for n in neighbours}
+        frame_noise = (
+            BrickFrameNoise(self.noise_model, [self.seed, index, 3], 1)
+            if self.noise_model is not None
+            else None
+        )
 
         def oracle_estimate() -> BrickEstimate | None:
             est = robot.oracle_brick(target)
+            if frame_noise is not None:
+                frame_noise.new_frame(robot.time())
+                range_m = float(np.linalg.norm(est[:3] - camera_position(robot)))
+                _, err = frame_noise.draw(0, range_m, nearest=True)
+                est = est + np.array([err[0], err[1], 0.0, 0.0])
             sp, sy = opts.oracle_noise
             if sp > 0 or sy > 0:
                 est = est + np.array([*noise_rng.normal(0, sp, 2), 0.0, noise_rng.normal(0, sy)])
@@ -494,7 +516,8 @@ class BatchResult:
     count (every mode of FAILURE_MODES listed); oracle_noise: (position [m], yaw [rad]) standard
     deviations of the oracle estimates; median_sim_time, median_wall_time: per trial [s];
     approached: trials whose base moved to square the grasp; retried: trials that needed more
-    than one grasp attempt; regrasped: trials that let go of a skewed brick and grasped again.
+    than one grasp attempt; regrasped: trials that let go of a skewed brick and grasped again;
+    noise_model: the oracle's noise model file and sha256 (perception ``oracle`` only).
     """
 
     trials: int
@@ -513,6 +536,7 @@ class BatchResult:
     retried: int
     regrasped: int
     outcomes: list[TrialOutcome]
+    noise_model: str | None = None
 
     def as_dict(self, outcomes: bool = True) -> dict[str, object]:
         """JSON-ready dict (``benchmark: grasp`` first); without the per-trial records if
@@ -566,6 +590,7 @@ def run_batch(
         retried=sum(o.attempts > 1 for o in outcomes),
         regrasped=sum(o.regrasps > 0 for o in outcomes),
         outcomes=outcomes,
+        noise_model=runner.noise_label,
     )
 
 
@@ -578,9 +603,10 @@ def format_summary(result: BatchResult) -> str:
         + (
             f" (noise {result.oracle_noise[0] * 1e3:.1f} mm, "
             f"{math.degrees(result.oracle_noise[1]):.1f} deg)"
-            if result.perception == "oracle" and any(result.oracle_noise)
+            if result.perception in ("oracle", "truth") and any(result.oracle_noise)
             else ""
         )
+        + (f" ({result.noise_model})" if result.noise_model else "")
         + f", grasp {result.grasp}",
         "success criteria (all must hold):",
         *(f"  {i}. {c}" for i, c in enumerate(result.criteria, 1)),

@@ -6,14 +6,16 @@ layout, get each robot's skills (:meth:`TwinWorld.robot`), let behaviours tick t
 period (``control_period`` [s], ``round(control_period / 0.002)`` physics steps of 2 ms).
 
 After each step the world plays the radio for the local planners: every robot's *pose estimate*
-(what it would broadcast; never ground truth unless its perception is the oracle) goes into the
-neighbour table of each robot within ``radio_range``.
+(what it would broadcast; ground truth only at perception ``truth``, with the fitted noise at
+``oracle``) goes into the neighbour table of each robot within ``radio_range``.
 
 Perception (named, recorded in :attr:`TwinWorld.perception` and every RobotSkills):
 
 - ``oracle``: ground truth through the TwinRobot's explicitly named accessors
-  (``oracle_pose``, ``oracle_brick``), for large swarms and first physics runs;
-- ``camera``: the robot's own camera (:mod:`pgswarm.sim.camera_perception`): pose from wheel
+  (``oracle_pose``, ``oracle_brick``) plus the noise model fitted from the camera pipeline
+  (pgswarm/perception/noise_model.yaml; :mod:`pgswarm.sim.oracle_sources`), for large swarms;
+- ``truth``: the same ground truth without noise (debugging, tests that mean ground truth);
+- ``camera``: the robot's own camera (:mod:`pgswarm.perception.camera_sources`): pose from wheel
   odometry fused with AprilTag fixes, bricks from the shipped detector and depth, picks aimed
   by the grasp estimator; one detector is loaded and shared by the robots. About 15x slower
   in wall time than ``oracle`` (rendering and detection).
@@ -34,14 +36,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from pgswarm.core.bricks import (
     PERCEPTION_LEVELS,
-    BrickEstimate,
-    BrickObservation,
     BrickSource,
     PoseSource,
 )
@@ -49,6 +50,14 @@ from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.grasp import ArmKinematics, GraspConfig
 from pgswarm.scenario import BRICK_COLORS, Layout
+from pgswarm.sim.oracle_sources import (
+    OracleBricks,
+    OraclePose,
+    TruthBricks,
+    TruthPose,
+    load_noise_model,
+    oracle_sources,
+)
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
 from pgswarm.sim.twin_robot import TwinRobot, step_robots
 from pgswarm.skills import (
@@ -58,64 +67,11 @@ from pgswarm.skills import (
     SkillsConfig,
 )
 
-__all__ = ["OracleBricks", "OraclePose", "TwinWorld", "TwinWorldError"]
+__all__ = ["OracleBricks", "OraclePose", "TruthBricks", "TruthPose", "TwinWorld", "TwinWorldError"]
 
 
 class TwinWorldError(PgswarmError):
     """A request the twin world cannot honour (unknown robot, add/remove)."""
-
-
-class OraclePose:
-    """ORACLE pose source: the robot's true planar pose (TwinRobot.oracle_pose)."""
-
-    perception = "oracle"
-
-    def __init__(self, robot: TwinRobot):
-        self.robot = robot
-
-    def pose(self) -> tuple[float, float, float]:
-        """True (x [m], y [m], yaw [rad])."""
-        x, y, yaw = self.robot.oracle_pose()
-        return (float(x), float(y), float(yaw))
-
-
-class OracleBricks:
-    """ORACLE brick source: every brick's true pose (TwinRobot.oracle_brick), cached per tick.
-
-    handles are indices into ``names`` (the scene's brick names).
-    """
-
-    perception = "oracle"
-
-    def __init__(self, robot: TwinRobot, names: list[str]):
-        self.robot = robot
-        self.names = names
-        self.colours = [robot.scene.bricks[n].color for n in names]
-        self._stamp = -1.0
-        self._cache: list[BrickObservation] = []
-
-    def observe(self) -> list[BrickObservation]:
-        """All bricks, true poses (RobotSkills applies range and field of view)."""
-        now = self.robot.time()
-        if now != self._stamp:
-            scene = self.robot.scene
-            out = []
-            for i, name in enumerate(self.names):
-                pose = scene.brick_pose(name)
-                local = BrickEstimate.from_array(self.robot.oracle_brick(name))
-                out.append(
-                    BrickObservation(
-                        i, self.colours[i], float(pose[0]), float(pose[1]), float(pose[2]), local
-                    )
-                )
-            self._cache, self._stamp = out, now
-        return self._cache
-
-    def estimate(self, handle: int) -> BrickEstimate | None:
-        """True robot-frame pose of brick ``handle`` now (None for an unknown handle)."""
-        if not 0 <= handle < len(self.names):
-            return None
-        return BrickEstimate.from_array(self.robot.oracle_brick(self.names[handle]))
 
 
 class TwinWorld:
@@ -126,11 +82,13 @@ class TwinWorld:
         robots: robot count (None: the layout's).
         bricks: colour -> count (None: the layout's).
         seed: placement and per-robot Generators (robot i draws from default_rng([seed, i])).
-        perception: 'oracle' or 'camera' (see the module doc).
+        perception: 'oracle', 'camera' or 'truth' (see the module doc).
         control_period: time between behaviour ticks [s].
         radio_range: neighbour broadcasts reach this far [m].
         options: scene options (sleeping, arena).
         drive, skills, grasp: numbers of the base skills, RobotSkills and the arm skills.
+        noise_model: the oracle's noise model file (None: the shipped
+            pgswarm/perception/noise_model.yaml); used by perception 'oracle' only.
     """
 
     def __init__(
@@ -146,6 +104,7 @@ class TwinWorld:
         drive: DriveConfig | None = None,
         skills: SkillsConfig | None = None,
         grasp: GraspConfig | None = None,
+        noise_model: str | Path | None = None,
     ):
         if perception not in PERCEPTION_LEVELS:
             raise ConfigError(
@@ -169,9 +128,14 @@ class TwinWorld:
         self.deliveries: list[Delivery] = []
         self._brick_names = list(self.scene.bricks)
         kin = ArmKinematics()
+        noise = None
+        self.noise_label: str | None = None
+        if perception == "oracle":
+            noise, self.noise_label = load_noise_model(noise_model)
         detector = None
         if perception == "camera":
-            from pgswarm.sim.camera_perception import camera_sources, load_detector
+            from pgswarm.perception.camera_sources import camera_sources
+            from pgswarm.perception.detector.shipped import load_detector
 
             detector = load_detector()
         self.robots: dict[str, TwinRobot] = {}
@@ -189,8 +153,10 @@ class TwinWorld:
             bricks_seen: BrickSource
             if detector is not None:
                 pose, bricks_seen = camera_sources(robot, layout, detector)
+            elif perception == "oracle":
+                pose, bricks_seen = oracle_sources(robot, self._brick_names, seed, i, noise)
             else:
-                pose, bricks_seen = OraclePose(robot), OracleBricks(robot, self._brick_names)
+                pose, bricks_seen = TruthPose(robot), TruthBricks(robot, self._brick_names)
             self.skills[name] = RobotSkills(
                 robot,
                 layout,
@@ -216,8 +182,13 @@ class TwinWorld:
 
     @property
     def fidelity(self) -> str:
-        """The twin's perception and grasp levels, e.g. 'twin (perception oracle, grasp physics)'."""
-        return f"twin (perception {self.perception}, grasp {self.grasp_level})"
+        """The twin's perception and grasp levels, e.g. 'twin (perception oracle (noise model
+        noise_model.yaml sha256:0123456789ab), grasp physics)' or 'twin (perception truth,
+        grasp physics)'."""
+        level: str = self.perception
+        if self.noise_label is not None:
+            level = f"{level} ({self.noise_label})"
+        return f"twin (perception {level}, grasp {self.grasp_level})"
 
     @property
     def can_add_robots(self) -> bool:

@@ -3,8 +3,8 @@
 Built over the one robot interface (:class:`pgswarm.robot.Robot`), a pose source, a brick source
 and the arm skills of :mod:`pgswarm.grasp`, so the same collect() that runs in the flat world
 runs on the twin (and, later, on hardware). Nothing here asks which backend it talks to: the
-sources are handed in, and their ``perception`` name (``oracle`` or ``camera``) is recorded in
-:attr:`RobotSkills.perception`.
+sources are handed in, and their ``perception`` name (``oracle``, ``camera`` or ``truth``) is
+recorded in :attr:`RobotSkills.perception`.
 
 Skills, one control period per call:
 
@@ -526,8 +526,11 @@ class RobotSkills:
         return None
 
     def _cancel(self) -> None:
+        """Drop the skill in progress; closing its program runs its ``finally`` clauses (a
+        pick ends its grasp session there)."""
         if self._action is not None:
-            self._action = None
+            action, self._action = self._action, None
+            action.program.close()
             self.planner.reset()
 
     def _advance(self) -> Status:
@@ -551,6 +554,16 @@ class RobotSkills:
             yield
 
     def _pick_program(self, handle: int) -> Generator[None, None, bool]:
+        """Pick brick ``handle`` inside a grasp session of the brick source: begun before the
+        program's first estimate, ended however the program ends (success, failure, an
+        exception, or ``close()`` when the skill is cancelled)."""
+        self.bricks.begin_grasp(handle)
+        try:
+            return (yield from self._pick_steps(handle))
+        finally:
+            self.bricks.end_grasp()
+
+    def _pick_steps(self, handle: int) -> Generator[None, None, bool]:
         yield from self._settle()
         seen = next((o for o in self.bricks.observe() if o.handle == handle), None)
         # A brick in a row, or against a wall, is picked docked square to it (as for a

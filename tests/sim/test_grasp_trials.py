@@ -67,7 +67,7 @@ def test_batch_bookkeeping() -> None:
 
 
 def test_bad_arguments() -> None:
-    with pytest.raises(ConfigError, match="levels: 'camera', 'oracle'"):
+    with pytest.raises(ConfigError, match="levels: 'camera', 'oracle', 'truth'"):
         TrialRunner(perception="lidar")
     with pytest.raises(ConfigError, match="positive integer"):
         run_batch(0)

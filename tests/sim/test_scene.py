@@ -169,22 +169,25 @@ def test_sleeping_changes_nothing_beyond_contact_chaos() -> None:
 
     Sleeping is not bit-neutral, and need not be: a brick that slept rests ~17 um lower, and
     MuJoCo 4.1 also perturbs robots that touch no sleeper at round-off level (4.0.1: exactly 0).
-    So each robot's deviation (asleep vs awake; x, y [m] and yaw [rad] every 50 ms) is held to
-    this run's own chaos: the larger deviation that one of two changes far below any physical
-    effect already makes, a 10 um nudge of the brick or the solver tolerance 1e-8 -> 1e-10 (a
-    different solution within the solver's own convergence band), as a running maximum over
-    time, times 10, plus 1 um. Measured (seed 5, 30 samples; the same on 4.0.1 and 4.1.0 unless
-    two numbers are given):
+    So each robot's deviation asleep vs awake (the largest of |dx|, |dy| [m], |dyaw| [rad] in
+    each 50 ms sample) is held to this run's own chaos: the larger deviation that either of two
+    changes of no physical meaning makes, a 10 um nudge of the brick or the solver tolerance
+    1e-8 -> 1e-10 (another solution within the solver's convergence band, as a new release's
+    solver may give), as a running maximum over time, times 10, plus 1 um.
 
-    - r0 (pushes the brick): sleep moves it 2.0e-2 (4.0.1) / 2.2e-2 (4.1.0); the chaos of its
-      push is 1e-1 (tolerance), 1.1e-2 / 1.8e-2 (nudge); worst sample at 0.19 / 0.24 of its bound.
-    - r1..r3 (touch nothing but the floor): sleep moves them 0 (4.0.1) / 4.2e-8 (4.1.0, r2, in
-      the last 3 samples); their chaos is 7e-7 .. 2e-6 (r2, r3) and 2e-2 for r1 from t = 1.2 s
-      on (its babbling arm tips it at a sensitive moment); worst sample at 4e-3 of its bound.
+    Measured (seed 5; 4.0.1 / 4.1.0, one number where both agree):
+    - r0 (pushes the brick): sleep moves it 2.0e-2 / 2.2e-2; chaos: nudge 1.8e-2 / 1.1e-2,
+      tolerance 8.0e-2 / 1.0e-1 (its full-speed start slips: 1.2e-2 by the second sample);
+      worst sample at 0.053 / 0.045 of its bound.
+    - r1..r3 (touch nothing but the floor): sleep moves them 0 / 4.2e-8 (r2, last 3 samples);
+      chaos: nudge 0; tolerance 2.2e-2 for r1 from t = 1.2 s on (its babbling tips it at a
+      sensitive moment), 8.2e-7 (r2) and 1.6e-6 (r3); worst sample at 0 / 4.5e-3 of its bound.
 
-    The old bound (1e-9 on r1..r3, exact equality before r0 reaches the brick) failed on 4.1.0
-    at 4.2e-8. The bound keeps its teeth: for 9 in 10 of the quiet robots' samples it is under
-    10 um, so sleeping that moved a robot by a millimetre would fail (checked below).
+    The old bounds: 1e-9 on r1..r3 (failed on 4.1.0 at 4.2e-8), exact equality of r0 before it
+    reaches the brick (held, but is equality across settings) and r0 within 3x the nudge's
+    chaos (0.37 / 0.64 of it). The new bound keeps its teeth: 93% of the quiet
+    robots' samples have one under 0.1 mm (asserted: 80%), and adding 1 mm to r1, r2 or r3's
+    sleeping path from sample 10 on exceeds it 85x to 150x.
     """
     asleep, moved = _push_brick(sleep=True)
     awake, _ = _push_brick(sleep=False)

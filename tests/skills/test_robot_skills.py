@@ -1,4 +1,5 @@
-"""RobotSkills pieces that need no physics: the grasp-side choice and the place point."""
+"""RobotSkills pieces: the grasp-side choice, the place point, and the grasp-session calls
+to the brick source (the last on the twin)."""
 
 from __future__ import annotations
 
@@ -78,3 +79,61 @@ def test_a_brick_in_reach_with_a_blocked_square_pose_is_grasped_where_it_lies() 
     skewed = BrickEstimate(ARM_BASE[0] + 0.15, 0.0, 0.0096, math.radians(15))
     blockers = [(0.05, -0.2), (0.05, 0.2)]  # touching the footprint on both sides
     assert _approach("short").goal(skewed, blockers) is None
+
+
+class _RecordingBricks:
+    """A brick source that records the skills' calls (and answers from the twin's oracle)."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+        self.perception = inner.perception
+        self.calls: list[tuple[object, ...]] = []
+
+    def observe(self):
+        return self.inner.observe()
+
+    def estimate(self, handle: int):
+        self.calls.append(("estimate", handle))
+        return self.inner.estimate(handle)
+
+    def begin_grasp(self, handle: int) -> None:
+        self.calls.append(("begin", handle))
+        self.inner.begin_grasp(handle)
+
+    def end_grasp(self) -> None:
+        self.calls.append(("end",))
+        self.inner.end_grasp()
+
+
+def test_a_pick_opens_and_closes_one_grasp_session_even_when_cancelled() -> None:
+    """begin_grasp before the pick program's estimates; end_grasp when it finishes and when it
+    is cancelled mid-way (the program is closed, its finally runs)."""
+    from pgswarm.core.status import Status
+    from pgswarm.scenario import load_scenario
+    from pgswarm.sim.twin_world import TwinWorld
+
+    layout = load_scenario("brick_layering").layout("physical")
+    world = TwinWorld(layout, robots=1, bricks={"red": 1}, seed=0)
+    skills = world.robot("r0")
+    x, y, h = world.pose_of("r0")
+    world.set_brick(0, x + 0.26 * math.cos(h), y + 0.26 * math.sin(h), h)
+    bricks = _RecordingBricks(skills.bricks)
+    skills.bricks = bricks
+    for _ in range(5):
+        assert skills.pick(0) is Status.RUNNING
+        world.step()
+    assert bricks.calls[1] == ("begin", 0)  # after the feasibility check's estimate
+    assert ("end",) not in bricks.calls
+    skills.halt()  # cancelled
+    assert bricks.calls[-1] == ("end",)
+    bricks.calls.clear()
+    while (status := skills.pick(0)) is Status.RUNNING:
+        world.step()
+    assert status is Status.SUCCESS
+    begins = [i for i, c in enumerate(bricks.calls) if c[0] == "begin"]
+    estimates = [i for i, c in enumerate(bricks.calls) if c[0] == "estimate"]
+    assert len(begins) == 1 and bricks.calls.count(("end",)) == 1
+    assert estimates[0] < begins[0] < estimates[1]  # the check, then the program's
+    assert bricks.calls[-1] == ("end",)
+    skills.halt()  # nothing in progress: no second end
+    assert bricks.calls.count(("end",)) == 1

@@ -11,16 +11,19 @@ if TYPE_CHECKING:
     from pgswarm.perception.detector.boxes import Detection, box_iou, nms
     from pgswarm.perception.detector.metrics import average_precision, mean_average_precision
     from pgswarm.perception.detector.model import CLASSES, BrickDetector, DetectorConfig
-    from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
+    from pgswarm.perception.detector.protocol import BoxDetector
+    from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS, load_detector
 
 __all__ = [
     "CLASSES",
     "SHIPPED_WEIGHTS",
+    "BoxDetector",
     "BrickDetector",
     "Detection",
     "DetectorConfig",
     "average_precision",
     "box_iou",
+    "load_detector",
     "mean_average_precision",
     "nms",
 ]
@@ -30,11 +33,13 @@ __all__ = [
 _EXPORTS: dict[str, str] = {
     "CLASSES": "pgswarm.perception.detector.model",
     "SHIPPED_WEIGHTS": "pgswarm.perception.detector.shipped",
+    "BoxDetector": "pgswarm.perception.detector.protocol",
     "BrickDetector": "pgswarm.perception.detector.model",
     "Detection": "pgswarm.perception.detector.boxes",
     "DetectorConfig": "pgswarm.perception.detector.model",
     "average_precision": "pgswarm.perception.detector.metrics",
     "box_iou": "pgswarm.perception.detector.boxes",
+    "load_detector": "pgswarm.perception.detector.shipped",
     "mean_average_precision": "pgswarm.perception.detector.metrics",
     "nms": "pgswarm.perception.detector.boxes",
 }

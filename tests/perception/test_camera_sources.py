@@ -1,4 +1,5 @@
-"""Camera perception sources of the twin's robot skills (pgswarm.sim.camera_perception).
+"""Camera perception sources of the robot skills (pgswarm.perception.camera_sources and its
+parts: gaze, brick tracker, grasp session), on frames rendered by the twin.
 
 Ground truth is read here only to score the estimates; while the sources run, every ground-truth
 accessor (TwinRobot.oracle_*, Scene.robot_pose / brick_pose) raises if called from perception,
@@ -15,20 +16,16 @@ import pytest
 
 from pgswarm.errors import ConfigError
 from pgswarm.grasp import ArmKinematics
+from pgswarm.perception.camera_config import CameraPerceptionConfig
+from pgswarm.perception.camera_sources import CameraPerception, camera_sources
+from pgswarm.perception.detector.shipped import load_detector
 from pgswarm.scenario import load_scenario
-from pgswarm.sim.camera_perception import (
-    CameraPerception,
-    CameraPerceptionConfig,
-    camera_sources,
-    load_detector,
-)
 from pgswarm.sim.scene import Scene
 from pgswarm.sim.twin_robot import TwinRobot
 from pgswarm.sim.twin_world import TwinWorld
 from pgswarm.skills import RobotSkills
 
 _GUARDED = (
-    "pgswarm.sim.camera_perception",
     "pgswarm.perception",
     "pgswarm.grasp",
     "pgswarm.skills",
@@ -132,15 +129,6 @@ def test_config_is_validated_and_sources_are_named(layout, detector) -> None:
     assert pose.camera.clamped == 1
 
 
-def test_missing_weights_raise_config_error(monkeypatch, tmp_path) -> None:
-    from pgswarm.perception.detector import model
-
-    monkeypatch.setattr(model, "SHIPPED_WEIGHTS", tmp_path / "missing.pt")
-    with pytest.raises(ConfigError) as err:
-        load_detector()
-    assert err.value.key == "perception"
-
-
 def test_pose_from_tags_and_odometry_after_a_loop(layout, detector, no_ground_truth) -> None:
     """Unknown start: the pan sweep finds a tag; then a 0.3 m-radius loop (9.4 s) on a floor
     cleared of bricks (a brick driven into makes the wheels slip: see the module doc)."""
@@ -226,7 +214,8 @@ def test_grasp_estimate_for_a_brick_out_of_the_driving_view(
     layout, detector, no_ground_truth
 ) -> None:
     """Seen at 0.65 m, driven up to (then out of the driving view), estimated for a grasp by the
-    camera estimator; when the skills move on the camera goes back to the driving pose."""
+    camera estimator between begin_grasp and end_grasp; then the camera goes back to the
+    driving pose."""
     start = (0.0, -0.5, 0.0)
     config = CameraPerceptionConfig(initial_pose=start, glance_every=0.0)
     world, pose, bricks = _camera_world(layout, detector, pose=start, config=config)
@@ -241,6 +230,8 @@ def test_grasp_estimate_for_a_brick_out_of_the_driving_view(
     _run(world, 0.5)
     handle = ob.handle
     assert handle in {o.handle for o in bricks.observe()}
+    assert bricks.estimate(handle) is not None and not camera.in_session  # the track's pose
+    bricks.begin_grasp(handle)
     assert bricks.estimate(handle) is not None and camera.in_session
     _run(world, 1.5, each=lambda: bricks.estimate(handle))
     est = bricks.estimate(handle)
@@ -251,12 +242,14 @@ def test_grasp_estimate_for_a_brick_out_of_the_driving_view(
     assert math.hypot(est.x - truth[0], est.y - truth[1]) < 0.005
     assert math.degrees(yaw_err) < 3.0
     assert bricks.estimate(handle + 1000) is None
-    # The skills move on (observe without estimate in a tick): the session ends.
+    # Ticks that observe without an estimate keep the session; the pick's end ends it.
     world.step()
     bricks.observe()
     world.step()
     pose.pose()
-    assert not camera.in_session
+    assert camera.in_session
+    bricks.end_grasp()
+    assert not camera.in_session and camera.sessions == 1
     _run(world, 1.0)
     tilt = world.robots["r0"].joint_states().position["tilt"]
     assert abs(tilt - config.drive_tilt) < 0.05
@@ -276,8 +269,8 @@ def _local_truth(world, name: str) -> np.ndarray:
 
 @pytest.mark.slow
 def test_collect_delivers_a_brick_with_camera_perception(layout, detector, no_ground_truth):
-    from pgswarm.behaviors.base import Status
     from pgswarm.behaviors.collect import Collect
+    from pgswarm.core.status import Status
 
     world, _, _ = _camera_world(layout, detector, seed=0)
     skills = world.robot("r0")
@@ -287,5 +280,5 @@ def test_collect_delivers_a_brick_with_camera_perception(layout, detector, no_gr
     while world.time < 120 and delivered < 1:
         delivered += collect.tick() is Status.SUCCESS
         world.step()
-    assert delivered == 1, skills.log
+    assert delivered == 1, skills.events
     assert world.area_counts()[("area1", "red")] == 1

@@ -1,13 +1,15 @@
 """Brick pose for grasping from the robot's own RGB-D camera (the ``camera`` perception level).
 
 :class:`CameraBrickEstimator` turns camera frames, wheel odometry and the pan/tilt joint angles
-into the :class:`~pgswarm.grasp.skills.BrickEstimate` (robot frame) that the arm skills ask for.
+into the :class:`~pgswarm.core.bricks.BrickEstimate` (robot frame) that the arm skills ask for.
 It uses only the robot interface (:class:`pgswarm.robot.Robot`): never ground truth, so the same
-code runs on the twin and on a real LoCoBot.
+code runs on the twin and on a real LoCoBot. A grasp session of the camera sources
+(:mod:`pgswarm.perception.grasp_session`) runs one per pick; the grasp benchmark
+(:mod:`pgswarm.sim.grasp_trials`) uses it directly.
 
 One observation (a new camera frame):
 
-1. the detector (any object with ``detect(rgb) -> [[Detection]]``, e.g.
+1. the detector (any :class:`~pgswarm.perception.detector.protocol.BoxDetector`, e.g.
    :class:`~pgswarm.perception.detector.BrickDetector`) gives axis-aligned boxes; those of the
    wanted colour are candidates;
 2. every pixel of a candidate's box (grown by ``margin`` px) is back-projected with the aligned
@@ -38,16 +40,16 @@ import math
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 import cv2
 import numpy as np
 
+from pgswarm.core.bricks import BRICK_SIZE, BrickEstimate
 from pgswarm.errors import ConfigError, choices
-from pgswarm.grasp.kinematics import ARM_BASE
-from pgswarm.grasp.skills import BRICK_SIZE, BrickEstimate
 from pgswarm.perception.brick_localization import brick_position
 from pgswarm.perception.camera import CameraIntrinsics
+from pgswarm.perception.detector.boxes import Detection
+from pgswarm.perception.detector.protocol import BoxDetector
 from pgswarm.perception.extrinsics import (
     BASE_LINK_Z,
     PAN_FROM_TOWER,
@@ -55,10 +57,9 @@ from pgswarm.perception.extrinsics import (
     TOWER_FROM_BASE_LINK,
     camera_in_robot,
 )
-from pgswarm.robot import PAN_TILT_LIMITS, CameraFrame, Robot
+from pgswarm.robot import ARM_BASE, PAN_TILT_LIMITS, CameraFrame, Robot
 
 __all__ = [
-    "BoxDetector",
     "CameraBrickEstimator",
     "CameraEstimateConfig",
     "CameraFix",
@@ -68,23 +69,6 @@ __all__ = [
 
 _CLASSES: tuple[str, ...] = ("red", "yellow", "green", "white")
 _REST_Z = BRICK_SIZE[2] / 2
-
-
-class _Detection(Protocol):
-    @property
-    def box(self) -> tuple[float, float, float, float]: ...
-    @property
-    def label(self) -> int: ...
-    @property
-    def score(self) -> float: ...
-
-
-class BoxDetector(Protocol):
-    """What the estimator needs of a detector: ``detect((H, W, 3) uint8 RGB)`` -> per image a
-    list of detections (box (x0, y0, x1, y1) [px], label index into red, yellow, green, white,
-    score)."""
-
-    def detect(self, images: np.ndarray) -> Sequence[Sequence[_Detection]]: ...
 
 
 @dataclass(frozen=True)
@@ -193,7 +177,7 @@ class CameraBrickEstimator:
 
     Args:
         robot: the robot (any backend): camera frames, odometry, joint states, pan/tilt.
-        detector: box detector (see :class:`BoxDetector`).
+        detector: box detector (:class:`~pgswarm.perception.detector.protocol.BoxDetector`).
         colour: wanted brick colour (red, yellow, green, white).
         hint: rough (x, y) [m] of the wanted brick in the robot frame at construction (picks
             among several bricks of the colour), or None (nearest the waist axis).
@@ -345,7 +329,7 @@ class CameraBrickEstimator:
 
     # Internals -----------------------------------------------------------------------
     def _see_others(
-        self, frame: CameraFrame, dets: Sequence[_Detection], odom: tuple[float, float, float]
+        self, frame: CameraFrame, dets: Sequence[Detection], odom: tuple[float, float, float]
     ) -> None:
         """Remember where the other bricks are (floor-plane fixes of their boxes)."""
         k = np.asarray(frame.intrinsics, dtype=float)

@@ -12,12 +12,12 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from pgswarm.errors import ConfigError
-from pgswarm.grasp.camera_estimate import (
+from pgswarm.grasp.skills import Retreat
+from pgswarm.perception.grasp_estimate import (
     CameraBrickEstimator,
     colour_mask,
     fit_brick_top,
 )
-from pgswarm.grasp.skills import Retreat
 from pgswarm.sim.grasp_trials import TrialRunner, run_batch
 from pgswarm.sim.twin_robot import step_robots
 
