@@ -9,11 +9,16 @@ from collections.abc import Sequence
 
 from pgswarm import __version__
 from pgswarm.errors import PgswarmError
+from pgswarm.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
 
 # Subcommand modules under pgswarm/commands/, in the order --help lists them.
 COMMANDS: tuple[str, ...] = ("bench", "demo", "detector", "perception", "plan", "run", "view")
 
-EXIT_BAD_INPUT = 1
+
+def _epilog() -> str:
+    from pgswarm.exit_codes import exit_epilog
+
+    return exit_epilog(outcomes=True)
 
 
 def build_parser(commands: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
@@ -29,6 +34,8 @@ def build_parser(commands: Sequence[str] = COMMANDS) -> argparse.ArgumentParser:
             "executive on a MuJoCo digital twin of a LoCoBot PX100 swarm, a fast 2D world, "
             "and real robots."
         ),
+        epilog=_epilog(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"pgswarm {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -56,9 +63,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code: int = args.func(args)
     except PgswarmError as exc:
-        print(f"pgswarm {args.command}: error: {exc}", file=sys.stderr)
+        print(f"pgswarm {args.command}: error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"pgswarm {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader of stdout went away (`| head`): stop quietly, as a filter does.
+        from pgswarm.commands._common import silence_stdout
+
+        silence_stdout()
+        return EXIT_OK
+    except OSError as exc:  # a file that vanished or a full disk while writing
+        print(f"pgswarm {args.command}: error: {_one_line(str(exc))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        print(
+            f"pgswarm {args.command}: error: out of memory; the input is too large "
+            "(fewer agents, bricks or a smaller file)",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     return code
+
+
+def _one_line(text: str) -> str:
+    """An error message on one line (multi-line details joined with '; ')."""
+    return "; ".join(part.strip() for part in text.splitlines() if part.strip())
 
 
 if __name__ == "__main__":

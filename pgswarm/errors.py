@@ -36,6 +36,10 @@ class InputError(PgswarmError):
         self.path = None if path is None else Path(path)
         self.line = line
         self.detail = detail
+        if self.path is None and line is None:
+            # A command-line value (no file): the detail names the flag.
+            super().__init__(detail)
+            return
         where = "<text>" if self.path is None else str(self.path)
         if line is not None:
             where += f":{line}"

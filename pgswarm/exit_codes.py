@@ -14,6 +14,7 @@ __all__ = [
     "EXIT_UNSOLVABLE",
     "EXIT_USAGE",
     "OUTCOME_EXIT",
+    "exit_epilog",
 ]
 
 EXIT_OK = 0
@@ -57,3 +58,13 @@ EXIT_CODES: dict[int, str] = {
     EXIT_INTERRUPTED: "interrupted (Ctrl-C); partial result written",
 }
 """Every exit code with its meaning, for --help and the README."""
+
+
+def exit_epilog(outcomes: bool = False) -> str:
+    """The ``--help`` epilog listing the exit codes (and, with ``outcomes``, run outcomes)."""
+    lines = ["exit codes:"]
+    lines += [f"  {code:<4} {meaning}" for code, meaning in sorted(EXIT_CODES.items())]
+    if outcomes:
+        lines.append("run outcomes (result 'outcome' -> exit code):")
+        lines += [f"  {name:<14} {code}" for name, code in OUTCOME_EXIT.items()]
+    return "\n".join(lines)

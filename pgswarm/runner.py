@@ -8,7 +8,8 @@ ticks them until every agent is done and no event is still due (or a tick limit)
 ``before_tick``, every agent's tick (in the order the agents joined), one world step, radio
 delivery.
 
-Events (``--events``; several may be given, comma-separated or repeated):
+Events (``--events``; several may be given, comma-separated or repeated). :data:`EVENTS_HELP`
+is their one short grammar (``pgswarm run --help`` prints it); in more detail:
 
 ``remove-COLOUR@stepK[+D]``
     The adaptability experiment: once plan step K of the initial plan is complete in the world
@@ -44,29 +45,34 @@ import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 
 from pgswarm.behaviors.base import Behavior, BehaviorFactory, Status
 from pgswarm.behaviors.registry import make_factory
 from pgswarm.comms import Radio, SensorReading
+from pgswarm.core.bricks import PERCEPTION_LEVELS, PerceptionLevel
 from pgswarm.core.skills import FIELD
 from pgswarm.errors import ConfigError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
-from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario
+from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario, slot_fit_error
 from pgswarm.world import World
 
 __all__ = [
+    "EVENTS_HELP",
     "EVENT_FORMS",
+    "MAX_AGENTS",
     "OUTCOMES",
     "PERCEPTION_LEVELS",
+    "SEED_MAX",
     "WORLDS",
     "ChurnEvent",
     "CountEvent",
     "EventHook",
     "Outcome",
     "Perception",
+    "ProgressInfo",
     "RemoveEvent",
     "RunOptions",
     "RunResult",
@@ -81,10 +87,10 @@ __all__ = [
 ]
 
 WorldName = Literal["flat", "twin"]
-WORLDS: tuple[WorldName, ...] = ("flat", "twin")
-Perception = Literal["oracle", "camera", "truth"]
-PERCEPTION_LEVELS: tuple[Perception, ...] = ("oracle", "camera", "truth")
-"""Perception levels a twin run offers (the flat world has no perception to choose)."""
+WORLDS: tuple[WorldName, ...] = get_args(WorldName)
+Perception = PerceptionLevel
+"""The twin's perception levels (:data:`pgswarm.core.bricks.PerceptionLevel`, re-exported as
+:data:`PERCEPTION_LEVELS`; the flat world has no perception to choose)."""
 EVENT_FORMS = (
     "remove-COLOUR@stepK[+D]",
     "remove-COLOUR@tickT[+D]",
@@ -92,6 +98,24 @@ EVENT_FORMS = (
     "agents+N@tickT",
     "agents-N@tickT",
 )
+EVENTS_HELP = """\
+events (--events SPEC, comma-separated or repeated):
+  remove-COLOUR@stepK[+D]  once step K of the initial plan is done in the world, take every
+                           COLOUR brick out of the areas into the field; the external sensor
+                           starts telling agents near it D ticks later (adaptability)
+  remove-COLOUR@tickT[+D]  the same at tick T
+  churn:P:LO-HI[:x2]       every P ticks add or remove a random agent, keeping the count in
+                           LO..HI; with :x2 double or halve it (robustness)
+  agents+N@tickT           add N agents (late joiners) at tick T
+  agents-N@tickT           remove N random agents at tick T
+Ticks are the world's: 0.2 s in the flat world, 0.05 s (the control period) in the twin; every
+event tick must lie within --max-ticks.
+"""
+"""The events grammar, written once: the ``run`` command's help prints it."""
+SEED_MAX = 2**32 - 1
+"""Largest run seed (seeds are 0..SEED_MAX, what numpy's SeedSequence entropy words hold)."""
+MAX_AGENTS = 4096
+"""Most agents a run may hold at once (also bounded by what fits the layout's field)."""
 NOTIFY_PATIENCE = 40.0
 """How long a due sensor notification waits for an agent in range before the run may end [s]."""
 SENSOR_PERIOD = 1.0
@@ -311,11 +335,10 @@ class RunResult:
         return json.dumps(self.to_dict(), indent=1, sort_keys=True)
 
     def write(self, path: str | Path) -> Path:
-        """Write :meth:`to_json` to path (parents created); returns the path."""
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(self.to_json() + "\n")
-        return out
+        """Write :meth:`to_json` to path atomically (parents created); returns the path."""
+        from pgswarm.results import atomic_write_text
+
+        return atomic_write_text(path, self.to_json() + "\n")
 
     def plans(self) -> list[str]:
         """The distinct plan texts of the log, in order of first appearance."""
@@ -343,6 +366,12 @@ def prepare_scenario(scenario: Scenario, layout_name: str, bricks_per_area: int 
         )
     lay = scenario.layout(layout_name)
     areas = {n: dataclasses.replace(a, capacity=bricks_per_area) for n, a in lay.areas.items()}
+    for area in areas.values():
+        why = slot_fit_error(area)
+        if why is not None:
+            raise ConfigError(
+                f"area {area.name} of layout '{layout_name}': {why}", key="--bricks-per-area"
+            )
     bricks = dict.fromkeys(lay.bricks, bricks_per_area)
     new = dataclasses.replace(lay, areas=areas, bricks=bricks)
     return dataclasses.replace(scenario, layouts={**scenario.layouts, layout_name: new})
@@ -679,6 +708,73 @@ def _make_world(opts: RunOptions, layout: Layout, robots: int, seed: int) -> Wor
     return FlatWorld(layout, seed=seed, robots=robots)
 
 
+def _check_events_and_sizes(
+    opts: RunOptions,
+    events: Sequence[Event],
+    scenario: Scenario,
+    layout_name: str,
+    program: SwarmProgram,
+    n_agents: int,
+) -> None:
+    """Refuse, before anything is built: an event tick beyond ``max_ticks``; more robots than
+    fit the field (or :data:`MAX_AGENTS`); fewer bricks of a colour than the areas the initial
+    plan fills with it hold."""
+    from pgswarm.flat.world import LOCOBOT_RADIUS
+
+    limit = opts.max_ticks
+    for e in events:
+        if isinstance(e, CountEvent):
+            tick, what = e.tick, f"agents{e.delta:+d}@tick{e.tick}"
+        elif isinstance(e, ChurnEvent):
+            tick, what = e.period, f"churn period {e.period}"
+        else:
+            tick = (e.trigger[1] if e.trigger[0] == "tick" else 0) + e.delay
+            what = f"remove-{e.colour}@{e.trigger[0]}{e.trigger[1]}+{e.delay}"
+        if tick >= limit:
+            raise ConfigError(
+                f"event '{what}' falls at tick {tick}, beyond the run's --max-ticks {limit}",
+                key="--events",
+            )
+    layout = scenario.layout(layout_name)
+    width, depth = layout.field.size
+    diameter = 2 * LOCOBOT_RADIUS
+    fit = min(MAX_AGENTS, int(width // diameter) * int(depth // diameter))
+    most = n_agents + sum(e.delta for e in events if isinstance(e, CountEvent) and e.delta > 0)
+    churn_hi = max((e.hi for e in events if isinstance(e, ChurnEvent)), default=0)
+    for count, key in ((n_agents, "--agents"), (max(most, churn_hi), "--events")):
+        if count > fit:
+            raise ConfigError(
+                f"{count} robots do not fit the field of layout '{layout_name}' "
+                f"({width:g} x {depth:g} m holds at most {fit} robots of radius "
+                f"{LOCOBOT_RADIUS} m)",
+                key=key,
+            )
+    plan = program.plan_for(program.problem.initial)
+    if plan is None:
+        return
+    sizes = program.area_sizes
+    filled: dict[str, dict[str, int]] = {}  # colour -> area -> capacity, as the plan goes
+    for step in plan.steps:
+        for action in step.actions:
+            params = program.mappings.ground_action(action).params
+            item, dest, src = params.get("item"), params.get("destination"), params.get("source")
+            if item is None:
+                continue
+            if src is not None and src in sizes:
+                filled.setdefault(item, {}).pop(src, None)
+            if dest is not None and dest in sizes:
+                filled.setdefault(item, {})[dest] = sizes[dest]
+            need = sum(filled.get(item, {}).values())
+            have = layout.bricks.get(item, 0)
+            if need > have:
+                raise ConfigError(
+                    f"{have} {item} bricks cannot fill {', '.join(sorted(filled[item]))} "
+                    f"(capacity {need} in all)",
+                    scenario.directory / "scenario.yaml",
+                    f"layouts.{layout_name}.bricks.{item}",
+                )
+
+
 def build(opts: RunOptions) -> _Run:
     """Check the options and build the run: world, agents, radio, event hooks.
 
@@ -692,6 +788,8 @@ def build(opts: RunOptions) -> _Run:
             f"unknown perception '{opts.perception}'; levels: {choices(PERCEPTION_LEVELS)}",
             key="--perception",
         )
+    if isinstance(opts.seed, bool) or not 0 <= opts.seed <= SEED_MAX:
+        raise ConfigError(f"must be an integer in 0..{SEED_MAX}, got {opts.seed}", key="--seed")
     events = parse_events(opts.events)
     base = load_scenario(opts.scenario)
     layout_name = opts.layout
@@ -707,6 +805,7 @@ def build(opts: RunOptions) -> _Run:
         raise ConfigError(f"need at least one agent, got {n_agents}", key="--agents")
     if opts.max_ticks < 1:
         raise ConfigError(f"max ticks must be >= 1, got {opts.max_ticks}", key="--max-ticks")
+    _check_events_and_sizes(opts, events, scenario, layout_name, program, n_agents)
     removes = [e for e in events if isinstance(e, RemoveEvent)]
     if removes and layout.sensor is None:
         raise ConfigError(
@@ -757,12 +856,56 @@ def _goal_check(program: SwarmProgram) -> Callable[[Mapping[tuple[str, str], int
         return None
 
 
-def loop(run: _Run, progress: Callable[[int, int, int], None] | None = None) -> tuple[Outcome, int]:
+@dataclass(frozen=True)
+class ProgressInfo:
+    """What a progress display shows of a run, every 100 ticks (see :func:`loop`).
+
+    bricks_laid: bricks in the areas' slots now (each area counted up to its capacity);
+    bricks_goal: the areas' total capacity (the shipped goals fill every area); step: the plan
+    step most agents work on, 1-based (0: no plan yet); steps: that plan's length.
+    """
+
+    tick: int
+    max_ticks: int
+    deliveries: int
+    agents: int
+    bricks_laid: int
+    bricks_goal: int
+    step: int
+    steps: int
+
+    @classmethod
+    def of(cls, run: _Run, tick: int) -> ProgressInfo:
+        """The progress of ``run`` at ``tick``."""
+        sizes = run.world.layout.area_sizes()
+        laid: dict[str, int] = {}
+        for (area, _), n in run.world.area_counts().items():
+            laid[area] = laid.get(area, 0) + n
+        steps: dict[tuple[int, int], int] = {}
+        for agent in run.swarm.agents.values():
+            if agent.plan is not None:
+                n_steps = len(agent.plan.steps)
+                key = (min(agent.step_index + 1, n_steps), n_steps)
+                steps[key] = steps.get(key, 0) + 1
+        step, n_steps = max(steps, key=lambda k: (steps[k], k)) if steps else (0, 0)
+        return cls(
+            tick=tick,
+            max_ticks=run.opts.max_ticks,
+            deliveries=len(run.swarm.sink),
+            agents=len(run.swarm.agents),
+            bricks_laid=sum(min(n, sizes.get(a, n)) for a, n in laid.items()),
+            bricks_goal=sum(sizes.values()),
+            step=step,
+            steps=n_steps,
+        )
+
+
+def loop(run: _Run, progress: Callable[[ProgressInfo], None] | None = None) -> tuple[Outcome, int]:
     """Tick the run until it ends (see :data:`Outcome`) or ``opts.max_ticks``.
 
     The run ends when no agent is left, when every agent is done and no event waits (completed
     if the world holds the goal, else goal_not_held), or in a replanning storm.
-    progress: called as progress(tick, deliveries, agents) every 100 ticks.
+    progress: called with a :class:`ProgressInfo` every 100 ticks.
     Returns (outcome, ticks run). Ctrl-C (KeyboardInterrupt) ends it as 'interrupted'.
     """
     swarm, world, radio = run.swarm, run.world, run.radio
@@ -780,7 +923,7 @@ def loop(run: _Run, progress: Callable[[int, int, int], None] | None = None) -> 
             world.step()
             radio.deliver(world.positions(), now)
             if progress is not None and now % 100 == 0:
-                progress(now, len(swarm.sink), len(swarm.agents))
+                progress(ProgressInfo.of(run, now))
             if all(a.done for a in swarm.agents.values()) and not any(
                 h.waiting(now) for h in run.hooks
             ):
@@ -856,12 +999,12 @@ def summarise(run: _Run, outcome: Outcome, ticks: int) -> RunResult:
 
 def run(
     opts: RunOptions,
-    progress: Callable[[int, int, int], None] | None = None,
+    progress: Callable[[ProgressInfo], None] | None = None,
 ) -> RunResult:
     """Run one scenario until it ends (see :data:`Outcome`): :func:`build`, :func:`loop`,
     :func:`summarise`. Ctrl-C during the loop gives a result with outcome 'interrupted'.
 
-    progress: called as progress(tick, deliveries, agents) every 100 ticks (e.g. a tqdm bar).
+    progress: called with a :class:`ProgressInfo` every 100 ticks (e.g. for a tqdm bar).
 
     Raises:
         ConfigError: unknown world, layout or scenario; bad events or options.
@@ -871,9 +1014,26 @@ def run(
     return summarise(built, outcome, ticks)
 
 
-def default_json_path(result: RunResult) -> Path:
-    """out/run_<scenario>_<layout>_<world>_n<agents>_s<seed>.json (under the working dir)."""
+def default_json_path(result: RunResult | _Run) -> Path:
+    """out/run_<scenario>_<layout>_<world>_n<agents>_s<seed>[_<events>]_<options hash>.json
+    (under the working dir): runs with different events or options get different names.
+
+    result: a finished run's result, or a built run (the same name, known before it runs).
+    """
+    import hashlib
+
+    if isinstance(result, RunResult):
+        scenario, layout, world = result.scenario, result.layout, result.world
+        agents, seed, options = result.agents_initial, result.seed, dict(result.options)
+    else:
+        scenario, layout, world = result.scenario.name, result.layout_name, result.opts.world
+        agents, seed = len(result.swarm.agents), result.opts.seed
+        options = dataclasses.asdict(result.opts)
+    options["events"] = list(options.get("events", ()))
+    digest = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:8]
+    events = "_".join(options["events"])
+    slug = re.sub(r"[^A-Za-z0-9@+.-]+", "-", events)[:48].strip("-")
     return Path("out") / (
-        f"run_{result.scenario}_{result.layout}_{result.world}_n{result.agents_initial}"
-        f"_s{result.seed}.json"
+        f"run_{scenario}_{layout}_{world}_n{agents}_s{seed}{'_' + slug if slug else ''}"
+        f"_{digest}.json"
     )

@@ -11,6 +11,7 @@ target wall (the "north" wall), z up; metres and radians throughout.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from pgswarm.errors import ConfigError, choices
+from pgswarm.errors import ConfigError, InputError, choices
 
 __all__ = [
     "BRICK_COLORS",
@@ -32,10 +33,15 @@ __all__ = [
     "TagSpec",
     "available_scenarios",
     "load_scenario",
+    "slot_fit_error",
 ]
 
 SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 BRICK_COLORS = ("red", "yellow", "green", "white")
+MAX_SCENARIO_BYTES = 1024 * 1024
+"""Largest scenario.yaml read [bytes] (the shipped ones are ~10 kB)."""
+_ROOT_KEYS = ("name", "summary", "planning", "mappings", "default_layout", "layouts")
+_PLANNING_KEYS = ("domain", "problem")
 
 
 @dataclass(frozen=True)
@@ -76,6 +82,32 @@ class Area(Region):
         if w >= h:
             return np.stack([cx + t * w, np.full(self.capacity, cy)], axis=1)
         return np.stack([np.full(self.capacity, cx), cy + t * h], axis=1)
+
+
+def slot_fit_error(area: Area) -> str | None:
+    """Why a brick (:data:`~pgswarm.facts.BRICK_SIZE` footprint) does not fit one slot
+    of ``area`` in either orientation, or None when it fits. A slot is the area's depth (its
+    short side) by its long side divided by the capacity."""
+    from pgswarm.facts import BRICK_SIZE
+
+    long_side, depth = max(area.size), min(area.size)
+    pitch = long_side / area.capacity
+    short, long = sorted(BRICK_SIZE[:2])
+    if (pitch >= short and depth >= long) or (pitch >= long and depth >= short):
+        return None
+    return (
+        f"{area.capacity} slots of {pitch * 1000:.1f} x {depth * 1000:.1f} mm do not fit a "
+        f"{short * 1000:.1f} x {long * 1000:.1f} mm brick; at most "
+        f"{_max_slots(long_side, depth, short, long)} slots fit this area"
+    )
+
+
+def _max_slots(long_side: float, depth: float, short: float, long: float) -> int:
+    if depth >= long:
+        return int(long_side // short)
+    if depth >= short:
+        return int(long_side // long)
+    return 0
 
 
 @dataclass(frozen=True)
@@ -175,12 +207,15 @@ def available_scenarios(root: Path = SCENARIOS_DIR) -> list[str]:
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load ``scenarios/<name>`` (by name) or a scenario folder (by path).
+    """Load ``scenarios/<name>`` (by name), a scenario folder, or its ``scenario.yaml`` (by path).
 
     Raises:
-        ConfigError: unknown scenario, missing file, or a bad key (named with its dotted path).
+        ConfigError: unknown scenario, missing file, a file that is too large or not UTF-8,
+            or a bad key (named with its dotted path).
     """
     candidate = Path(name_or_path)
+    if candidate.name == "scenario.yaml" and candidate.is_file():
+        candidate = candidate.parent
     directory = candidate if candidate.is_dir() else SCENARIOS_DIR / str(name_or_path)
     if not directory.is_dir():
         raise ConfigError(
@@ -190,19 +225,21 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     path = directory / "scenario.yaml"
     if not path.is_file():
         raise ConfigError("scenario.yaml is missing", path)
-    try:
-        # libyaml's safe loader when PyYAML has it: the same documents, ~7x faster to parse.
-        raw = yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"not valid YAML: {exc}", path) from exc
+    raw = _read_yaml(path)
     reader = _Reader(path)
     root = reader.mapping(raw, "")
+    reader.known(root, "", _ROOT_KEYS)
     planning = reader.mapping(root.get("planning", {}), "planning")
+    reader.known(planning, "planning", _PLANNING_KEYS)
     domain = directory / reader.text(planning.get("domain", "domain.pddl"), "planning.domain")
     problem = directory / reader.text(planning.get("problem", "problem.pddl"), "planning.problem")
     for key, p in (("planning.domain", domain), ("planning.problem", problem)):
         if not p.is_file():
             raise ConfigError(f"file not found: {p}", path, key)
+        if p.stat().st_size > MAX_SCENARIO_BYTES:
+            raise ConfigError(
+                f"{p} is {p.stat().st_size} bytes; the limit is {MAX_SCENARIO_BYTES}", path, key
+            )
     layouts_raw = reader.mapping(root.get("layouts"), "layouts")
     if not layouts_raw:
         raise ConfigError("at least one layout is required", path, "layouts")
@@ -227,6 +264,32 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     )
 
 
+def _read_yaml(path: Path) -> Any:
+    """The parsed YAML of a scenario file, refusing huge, non-UTF-8 or pathological text."""
+    size = path.stat().st_size
+    if size > MAX_SCENARIO_BYTES:
+        raise ConfigError(f"file is {size} bytes; the limit is {MAX_SCENARIO_BYTES} bytes", path)
+    data = path.read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise InputError(
+            f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); save the "
+            "file as UTF-8",
+            path,
+            line,
+        ) from exc
+    try:
+        # libyaml's safe loader when PyYAML has it: the same documents, ~7x faster to parse.
+        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    except yaml.YAMLError as exc:
+        detail = " ".join(str(exc).split())
+        raise ConfigError(f"not valid YAML: {detail}", path) from exc
+    except RecursionError as exc:
+        raise ConfigError("not valid YAML: nested too deeply", path) from exc
+
+
 class _Reader:
     """Typed access to YAML values with errors that name the file and the dotted key."""
 
@@ -243,6 +306,13 @@ class _Reader:
             raise self.fail(key or "<root>", f"expected a mapping, got {type(value).__name__}")
         return value
 
+    def known(self, spec: Mapping[str, Any], key: str, keys: tuple[str, ...]) -> None:
+        """Refuse a key of ``spec`` (the mapping at ``key``) that is not one of ``keys``."""
+        for k in spec:
+            if k not in keys:
+                where = f"{key}.{k}" if key else str(k)
+                raise self.fail(where, f"unknown key; keys: {choices(keys)}")
+
     def text(self, value: Any, key: str) -> str:
         if not isinstance(value, str):
             raise self.fail(key, f"expected a string, got {value!r}")
@@ -251,13 +321,16 @@ class _Reader:
     def number(self, value: Any, key: str, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(key, f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.fail(key, f"expected a finite number, got {value!r}")
         if positive and value <= 0:
             raise self.fail(key, f"must be > 0, got {value!r}")
         return float(value)
 
-    def count(self, value: Any, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise self.fail(key, f"expected a non-negative integer, got {value!r}")
+    def count(self, value: Any, key: str, least: int = 0, most: int = 1_000_000) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or not least <= value <= most:
+            what = "a non-negative integer" if least == 0 else f"an integer >= {least}"
+            raise self.fail(key, f"expected {what} (at most {most}), got {value!r}")
         return value
 
     def vector(self, value: Any, key: str, n: int) -> tuple[float, ...]:
@@ -265,8 +338,9 @@ class _Reader:
             raise self.fail(key, f"expected a list of {n} numbers, got {value!r}")
         return tuple(self.number(v, f"{key}[{i}]") for i, v in enumerate(value))
 
-    def region(self, value: Any, key: str) -> Region:
+    def region(self, value: Any, key: str, extra: tuple[str, ...] = ()) -> Region:
         spec = self.mapping(value, key)
+        self.known(spec, key, ("center", "size", *extra))
         center = self.vector(spec.get("center"), f"{key}.center", 2)
         size = self.vector(spec.get("size"), f"{key}.size", 2)
         if min(size) <= 0:
@@ -280,22 +354,43 @@ class _Reader:
         if unknown:
             raise self.fail(f"{key}.{sorted(unknown)[0]}", f"unknown key; keys: {choices(known)}")
         arena_spec = self.mapping(spec.get("arena"), f"{key}.arena")
+        self.known(arena_spec, f"{key}.arena", ("size",))
         ax, ay = self.vector(arena_spec.get("size"), f"{key}.arena.size", 2)
+        if min(ax, ay) <= 0:
+            raise self.fail(f"{key}.arena.size", f"extents must be > 0, got {[ax, ay]}")
         half = np.array([ax, ay]) / 2
         field_region = self.region(spec.get("field"), f"{key}.field")
         areas: dict[str, Area] = {}
         for area_name, area_spec in self.mapping(spec.get("areas"), f"{key}.areas").items():
             akey = f"{key}.areas.{area_name}"
-            region = self.region(area_spec, akey)
-            capacity = self.count(self.mapping(area_spec, akey).get("capacity"), f"{akey}.capacity")
-            areas[area_name] = Area(region.center, region.size, area_name, capacity)
+            region = self.region(area_spec, akey, ("capacity",))
+            capacity = self.count(
+                self.mapping(area_spec, akey).get("capacity"), f"{akey}.capacity", least=1
+            )
+            area = Area(region.center, region.size, str(area_name), capacity)
+            why = slot_fit_error(area)
+            if why is not None:
+                raise self.fail(f"{akey}.capacity", why)
+            areas[str(area_name)] = area
+        if not areas:
+            raise self.fail(f"{key}.areas", "at least one area is required")
         for rkey, region in [(f"{key}.field", field_region)] + [
             (f"{key}.areas.{n}", a) for n, a in areas.items()
         ]:
             if np.any(region.low < -half) or np.any(region.high > half):
                 raise self.fail(rkey, f"lies outside the arena of size {[ax, ay]}")
+        placed = [("field", field_region)] + [(n, a) for n, a in areas.items()]
+        for i, (name_a, a) in enumerate(placed):
+            for name_b, b in placed[:i]:
+                if np.all(np.minimum(a.high, b.high) - np.maximum(a.low, b.low) > 1e-9):
+                    where = f"{key}.areas.{name_a}"
+                    raise self.fail(
+                        where, f"overlaps {'the ' if name_b == 'field' else ''}{name_b}"
+                    )
         bricks_spec = self.mapping(spec.get("bricks"), f"{key}.bricks")
-        bricks = {c: self.count(n, f"{key}.bricks.{c}") for c, n in bricks_spec.items()}
+        bricks = {
+            str(c): self.count(n, f"{key}.bricks.{c}", most=100_000) for c, n in bricks_spec.items()
+        }
         bad = set(bricks) - set(BRICK_COLORS)
         if bad:
             raise self.fail(
@@ -303,9 +398,13 @@ class _Reader:
                 f"unknown colour; colours: {choices(BRICK_COLORS)}",
             )
         tags = []
-        for i, tag in enumerate(spec.get("tags", []) or []):
+        tags_raw = spec.get("tags", []) or []
+        if not isinstance(tags_raw, list):
+            raise self.fail(f"{key}.tags", f"expected a list, got {type(tags_raw).__name__}")
+        for i, tag in enumerate(tags_raw):
             tkey = f"{key}.tags[{i}]"
             t = self.mapping(tag, tkey)
+            self.known(t, tkey, ("id", "position", "facing", "size"))
             fx, fy = self.vector(t.get("facing"), f"{tkey}.facing", 2)
             norm = float(np.hypot(fx, fy))
             if norm == 0:
@@ -325,6 +424,7 @@ class _Reader:
         sensor = None
         if spec.get("sensor") is not None:
             s = self.mapping(spec["sensor"], f"{key}.sensor")
+            self.known(s, f"{key}.sensor", ("position", "range"))
             sx, sy = self.vector(s.get("position"), f"{key}.sensor.position", 2)
             sensor = SensorSpec((sx, sy), self.number(s.get("range"), f"{key}.sensor.range", True))
         return Layout(
@@ -335,7 +435,7 @@ class _Reader:
             areas=areas,
             area_order=tuple(areas),
             bricks=bricks,
-            robots=self.count(spec.get("robots", 4), f"{key}.robots"),
+            robots=self.count(spec.get("robots", 4), f"{key}.robots", least=1, most=4096),
             tags=tuple(tags),
             sensor=sensor,
         )

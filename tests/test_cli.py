@@ -108,8 +108,53 @@ def test_a_subcommand_imports_only_its_own_module() -> None:
         "from pgswarm.cli import main\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    assert main(['plan', '--scenario', 'brick_layering']) == 0\n"
-        "print(sorted(m for m in sys.modules if m.startswith('pgswarm.commands.')))\n"
+        "print(sorted(m for m in sys.modules if m.startswith('pgswarm.commands.')\n"
+        "             and not m.startswith('pgswarm.commands._')))\n"
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "['pgswarm.commands.plan']"
+    assert out.stdout.strip() == "['pgswarm.commands.plan']"  # shared _helpers aside
+
+
+def test_help_epilog_lists_every_exit_code_and_run_outcome(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from pgswarm.exit_codes import EXIT_CODES, OUTCOME_EXIT
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for code, meaning in EXIT_CODES.items():
+        assert f"{code:<4} {meaning}" in out
+    for outcome in OUTCOME_EXIT:
+        assert outcome in out
+
+
+def test_every_subcommand_help_lists_the_exit_codes(capsys: pytest.CaptureFixture[str]) -> None:
+    for args in (["run"], ["plan"], ["view"], ["bench"], ["demo"], ["perception", "fit-noise"]):
+        with pytest.raises(SystemExit):
+            main([*args, "--help"])
+        assert "exit codes:" in capsys.readouterr().out, args
+
+
+def test_ctrl_c_anywhere_is_one_line_and_exit_130(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pgswarm.commands import plan
+
+    def interrupted(_args: object) -> int:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plan, "run", interrupted)
+    assert main(["plan", "brick_layering"]) == 130
+    assert capsys.readouterr().err == "pgswarm plan: interrupted\n"
+
+
+def test_quiet_and_agents_are_accepted_everywhere() -> None:
+    parser = build_parser()
+    assert parser.parse_args(["view", "brick_layering", "--agents", "2", "--quiet"]).robots == 2
+    assert parser.parse_args(["bench", "grasp", "--quiet"]).quiet
+    assert (
+        parser.parse_args(["demo", "two_walls", "--quiet", "--agents", "4"]).scenario == "two_walls"
+    )
+    assert parser.parse_args(["perception", "fit-noise", "--quiet"]).quiet

@@ -15,6 +15,7 @@ from pgswarm.runner import (
     ChurnEvent,
     CountEvent,
     EventHook,
+    ProgressInfo,
     RemoveEvent,
     RunOptions,
     build,
@@ -363,8 +364,8 @@ def test_agents_done_without_the_world_goal_is_reported_as_such() -> None:
 def test_a_run_interrupted_by_ctrl_c_gives_a_partial_result() -> None:
     built = build(RunOptions("brick_layering", layout="physical", agents=4, seed=1))
 
-    def interrupt(tick: int, deliveries: int, agents: int) -> None:
-        if tick >= 100:
+    def interrupt(info: ProgressInfo) -> None:
+        if info.tick >= 100:
             raise KeyboardInterrupt
 
     outcome, ticks = loop(built, progress=interrupt)

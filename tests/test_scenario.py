@@ -106,3 +106,167 @@ def test_invalid_yaml_is_reported_with_the_file(tmp_path: Path) -> None:
     (folder / "scenario.yaml").write_text("layouts: [unclosed\n")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_scenario(folder)
+
+
+def test_scenario_yaml_path_loads() -> None:
+    folder = load_scenario("brick_layering").directory
+    assert load_scenario(folder / "scenario.yaml").name == "brick_layering"
+
+
+def test_non_utf8_yaml_is_one_clear_error(tmp_path: Path) -> None:
+    folder = _copy(tmp_path)
+    path = folder / "scenario.yaml"
+    path.write_bytes(path.read_bytes().replace(b"Brick Layering", b"Brick L\xe9yering", 1))
+    with pytest.raises(PgswarmError, match=r"scenario.yaml:\d+: not UTF-8 text \(byte 0xe9"):
+        load_scenario(folder)
+
+
+def test_huge_yaml_is_refused_before_parsing(tmp_path: Path) -> None:
+    folder = _copy(tmp_path)
+    (folder / "scenario.yaml").write_text("# x\n" * 400_000)
+    with pytest.raises(ConfigError, match="the limit is"):
+        load_scenario(folder)
+
+
+def test_capacity_zero_fails_at_load_naming_the_key(tmp_path: Path) -> None:
+    folder = _copy(tmp_path)
+    _edit(folder, lambda d: d["layouts"]["physical"]["areas"]["area1"].update(capacity=0))
+    with pytest.raises(ConfigError) as info:
+        load_scenario(folder)
+    assert info.value.key == "layouts.physical.areas.area1.capacity"
+    assert "expected an integer >= 1" in str(info.value)
+
+
+def test_unmapped_pddl_object_fails_at_load(tmp_path: Path) -> None:
+    from pgswarm.executive import SwarmProgram
+
+    folder = _copy(tmp_path)
+    _edit(folder, lambda d: d["mappings"]["objects"].pop("white-brick"))
+    with pytest.raises(ConfigError) as info:
+        SwarmProgram.from_scenario(load_scenario(folder), "physical")
+    assert info.value.key == "mappings.objects.white-brick"
+    assert "has no world item" in str(info.value)
+
+
+def test_unmapped_object_fails_the_run_command_before_it_runs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pgswarm.cli import main
+
+    folder = _copy(tmp_path)
+    _edit(folder, lambda d: d["mappings"]["objects"].pop("white-brick"))
+    out = tmp_path / "r.json"
+    assert main(["run", str(folder), "--layout", "physical", "--json", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "key 'mappings.objects.white-brick'" in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
+# A sweep of broken variants of the shipped scenario: each fails at load with one ConfigError
+# naming the key (the run's load: scenario, then mappings), none crashes, none hangs.
+
+_P = ("layouts", "physical")
+_A1 = (*_P, "areas", "area1")
+_VARIANTS: list[tuple[tuple[object, ...], object, str]] = [
+    # (path to a value, new value (_DROP: remove it), key the error must name)
+    ((*_A1, "capacity"), 0, "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "capacity"), -3, "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "capacity"), 2.5, "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "capacity"), "four", "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "capacity"), True, "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "capacity"), 40, "layouts.physical.areas.area1.capacity"),
+    ((*_A1, "center"), [0.0, float("nan")], "layouts.physical.areas.area1.center[1]"),
+    ((*_A1, "center"), [float("inf"), 0.9], "layouts.physical.areas.area1.center[0]"),
+    ((*_A1, "center"), [0.0], "layouts.physical.areas.area1.center"),
+    ((*_A1, "center"), [0.0, 0.88], "layouts.physical.areas.area2"),
+    ((*_A1, "size"), [0.4, -0.07], "layouts.physical.areas.area1.size"),
+    ((*_A1, "colour"), "red", "layouts.physical.areas.area1.colour"),
+    ((*_P, "areas"), {}, "layouts.physical.areas"),
+    ((*_P, "areas"), [1, 2], "layouts.physical.areas"),
+    ((*_P, "arena", "size"), [0.5, 0.5], "layouts.physical.field"),
+    ((*_P, "arena", "size"), [0, 2.0], "layouts.physical.arena.size"),
+    ((*_P, "arena", "height"), 2, "layouts.physical.arena.height"),
+    ((*_P, "field", "size"), [float("nan"), 1.0], "layouts.physical.field.size[0]"),
+    ((*_P, "field", "center"), [0.0, 0.2], "layouts.physical.areas.area4"),
+    ((*_P, "field", "shape"), "round", "layouts.physical.field.shape"),
+    ((*_P, "bricks", "red"), -1, "layouts.physical.bricks.red"),
+    ((*_P, "bricks", "red"), "many", "layouts.physical.bricks.red"),
+    ((*_P, "bricks", "blue"), 4, "layouts.physical.bricks.blue"),
+    ((*_P, "robots"), 0, "layouts.physical.robots"),
+    ((*_P, "robots"), 10**9, "layouts.physical.robots"),
+    ((*_P, "wall_height"), float("inf"), "layouts.physical.wall_height"),
+    ((*_P, "wall_height"), 0, "layouts.physical.wall_height"),
+    ((*_P, "tags"), 7, "layouts.physical.tags"),
+    ((*_P, "tags", 0, "facing"), [0, 0], "layouts.physical.tags[0].facing"),
+    ((*_P, "tags", 0, "size"), -0.1, "layouts.physical.tags[0].size"),
+    ((*_P, "tags", 0, "colour"), "x", "layouts.physical.tags[0].colour"),
+    ((*_P, "sensor", "range"), 0, "layouts.physical.sensor.range"),
+    ((*_P, "sensor", "height"), 1, "layouts.physical.sensor.height"),
+    (("default_layout",), 3, "default_layout"),
+    (("planning", "domain"), "missing.pddl", "planning.domain"),
+    (("planning", "solver"), "ff", "planning.solver"),
+    (("layouts",), {}, "layouts"),
+    (("extras",), 1, "extras"),
+    (("mappings", "objects", "white-brick"), "purple", "mappings.objects.white-brick"),
+    (("mappings", "objects", "ghost-brick"), "red", "mappings.objects.ghost-brick"),
+    (
+        ("mappings", "actions", "fill-area1", "complete_when"),
+        "count(fill-area1 ?item)",
+        "mappings.actions.fill-area1.complete_when",
+    ),
+    (
+        ("mappings", "actions", "fill-area1", "complete_when"),
+        "size(area1) + 1",
+        "mappings.actions.fill-area1.complete_when",
+    ),
+    (
+        ("mappings", "predicates", "area1-empty"),
+        "sensor(area1)",
+        "mappings.predicates.area1-empty",
+    ),
+    (
+        ("mappings", "actions", "fill-area1", "behavior"),
+        "teleport",
+        "mappings.actions.fill-area1.behavior",
+    ),
+    (
+        ("mappings", "actions", "fill-area1", "params", "destination"),
+        "area9",
+        "mappings.actions.fill-area1.params.destination",
+    ),
+]
+
+
+def _set(data: dict, path: tuple[object, ...], value: object) -> None:  # type: ignore[type-arg]
+    node = data
+    for step in path[:-1]:
+        node = node[step]  # type: ignore[index]
+    node[path[-1]] = value  # type: ignore[index]
+
+
+def test_broken_variants_each_fail_at_load_naming_the_key(tmp_path: Path) -> None:
+    import random
+    import time
+
+    from pgswarm.executive import SwarmProgram
+
+    rng = random.Random(20240611)
+    shipped = yaml.safe_load(
+        (load_scenario("brick_layering").directory / "scenario.yaml").read_text()
+    )
+    variants = list(_VARIANTS)
+    rng.shuffle(variants)
+    assert len(variants) >= 40
+    folder = _copy(tmp_path)
+    for path, value, key in variants:
+        data = yaml.safe_load(yaml.safe_dump(shipped))
+        _set(data, path, value)
+        (folder / "scenario.yaml").write_text(yaml.safe_dump(data))
+        start = time.perf_counter()
+        with pytest.raises(ConfigError) as info:
+            scenario = load_scenario(folder)
+            SwarmProgram.from_scenario(scenario, "physical")
+        assert time.perf_counter() - start < 5, (path, value)
+        assert info.value.key == key, (path, value, str(info.value))
+        message = str(info.value)
+        assert len(message.splitlines()) == 1 and "scenario.yaml" in message, message

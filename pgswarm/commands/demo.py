@@ -8,7 +8,10 @@
    grasping (a short run: the full 16 bricks take 4 robots ~20 simulated minutes, ~1.5 min
    here), then the twin rendered from above and from robot r0's camera.
 
-Everything written goes to ``--out`` (default out/demo/). ``--plan-only`` stops after 1.
+Everything written goes to ``--out DIR`` (default out/demo/); files already there are
+refused before anything runs unless ``--force``. ``--plan-only`` stops after 1. Each part
+starts with ``[k/4]`` and ends with the time it took; on a terminal the runs show a progress bar
+(bricks laid toward the goal, the plan step most agents are on, agents, tick).
 """
 
 from __future__ import annotations
@@ -16,6 +19,15 @@ from __future__ import annotations
 import argparse
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
+
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    add_scenario,
+    check_seed,
+    exit_epilog,
+)
 
 if TYPE_CHECKING:
     from pgswarm.planning import Atom, ParallelPlan, PlanningProblem
@@ -36,14 +48,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "(one swarm group per parallel action); for Brick Layering also replan after the "
             "red layer is removed following step 2, 3 or 4 (the paper's experiment 3)."
         ),
+        epilog=exit_epilog(outcomes=True),
+        formatter_class=HelpFormatter,
     )
+    add_scenario(p, optional=DEFAULT_SCENARIO)
     p.add_argument(
-        "--scenario", default=DEFAULT_SCENARIO, help=f"scenario name (default {DEFAULT_SCENARIO})"
+        "--scenario",
+        dest="scenario_option",
+        default=None,
+        metavar="SCENARIO",
+        help="the scenario, as an option (same as SCENARIO)",
     )
     p.add_argument("--plan-only", action="store_true", help="print the plans, run no world")
     p.add_argument("--agents", type=int, default=16, help="flat-world swarm size (default 16)")
     p.add_argument("--seed", type=int, default=0, help="seed of the runs (default 0)")
-    p.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
+    p.add_argument(
+        "--out", default="out/demo", metavar="DIR", help="output folder (default out/demo)"
+    )
+    add_force(p)
+    add_quiet(p)
     p.set_defaults(func=run_demo)
 
 
@@ -81,10 +104,14 @@ def run_demo(args: argparse.Namespace) -> int:
     from pgswarm.planning import load_problem, make_plan
     from pgswarm.scenario import load_scenario
 
-    scenario = load_scenario(getattr(args, "scenario", DEFAULT_SCENARIO))
+    name = getattr(args, "scenario_option", None) or getattr(args, "scenario", None)
+    scenario = load_scenario(name or DEFAULT_SCENARIO)
+    if not getattr(args, "plan_only", True):
+        _check_outputs(args)
     problem = load_problem(scenario.domain_path, scenario.problem_path)
     plan = make_plan(problem)
-    print(f"Scenario {scenario.name}: {scenario.summary}")
+    parts = 1 if getattr(args, "plan_only", True) else 4
+    print(f"[1/{parts}] The plan. Scenario {scenario.name}: {scenario.summary}")
     print(
         f"\nEvery robot plans {problem.name} independently and gets the same {len(plan)}-step "
         f"plan ({plan.info['time_s'] * 1e3:.1f} ms, GraphPlan, step-optimal):"
@@ -97,6 +124,25 @@ def run_demo(args: argparse.Namespace) -> int:
     return _run_worlds(scenario.name, args)
 
 
+_OUTPUTS = ("flat.png", "flat.json", "twin_run.png", "twin_run.json", "twin.png", "twin_r0.png")
+"""The files the demo writes into --out."""
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Refuse, before anything runs, a bad --out or files of an earlier demo (without --force)."""
+    from pathlib import Path
+
+    from pgswarm.errors import InputError
+    from pgswarm.results import check_output
+
+    check_seed(args.seed)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out: expected a folder, this is a file", out)
+    for name in _OUTPUTS:
+        check_output(out / name, "--out", None, bool(getattr(args, "force", False)))
+
+
 def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
     """Run the flat-world mission and render the twin through the CLI's own commands."""
     from pathlib import Path
@@ -105,7 +151,10 @@ def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    print(f"\nThe swarm at work: {args.agents} agents in the flat world (paper's sizes)")
+    clock = _Clock()
+    extra = [*(["--force"] if getattr(args, "force", False) else [])]
+    extra += ["--quiet"] if getattr(args, "quiet", False) else []
+    print(f"\n[2/4] The swarm at work: {args.agents} agents in the flat world (paper's sizes)")
     code = cli(
         [
             "run",
@@ -120,22 +169,47 @@ def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
             str(out / "flat.png"),
             "--json",
             str(out / "flat.json"),
+            *extra,
         ]
     )
+    clock.done(2)
     if code != 0:
         return code
-    print("\nThe same executive in the MuJoCo twin: 2 LoCoBots, one brick per row, physics")
+    print("\n[3/4] The same executive in the MuJoCo twin: 2 LoCoBots, one brick per row, physics")
     code = cli(
         [
             *("run", scenario, "--world", "twin", "--agents", "2", "--bricks-per-area", "1"),
             *("--seed", str(args.seed), "--png", str(out / "twin_run.png")),
             *("--json", str(out / "twin_run.json")),
+            *extra,
         ]
     )
+    clock.done(3)
     if code != 0:
         return code
-    print("\nThe MuJoCo twin (rendered headless):")
-    return cli(["view", scenario, "--seed", str(args.seed), "--png", str(out / "twin.png")])
+    print("\n[4/4] The MuJoCo twin (rendered headless):")
+    code = cli(["view", scenario, "--seed", str(args.seed), "--png", str(out / "twin.png"), *extra])
+    clock.done(4)
+    return code
+
+
+class _Clock:
+    """Prints how long each part of the demo took and the total so far."""
+
+    def __init__(self) -> None:
+        import time
+
+        self._now = time.perf_counter
+        self.start = self.last = self._now()
+
+    def done(self, part: int) -> None:
+        now = self._now()
+        print(
+            f"[{part}/4] done in {now - self.last:.1f} s ({now - self.start:.1f} s of the demo "
+            "so far)",
+            flush=True,
+        )
+        self.last = now
 
 
 def _print_adaptability(problem: PlanningProblem, plan: ParallelPlan) -> None:

@@ -10,18 +10,28 @@
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shlex
 import sys
 import time
 from pathlib import Path
 
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    check_seed,
+    exit_epilog,
+    load_detector,
+)
 from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
-__all__ = ["DEFAULT_WEIGHTS", "register"]
+__all__ = ["DEFAULT_WEIGHTS", "TRAIN_OUT", "register"]
 
 DEFAULT_WEIGHTS = SHIPPED_WEIGHTS
+"""The shipped weights: what ``eval`` reads by default."""
+TRAIN_OUT = Path("out") / "detector.pt"
+"""Where ``train`` writes by default (the shipped weights only with --force)."""
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -44,7 +54,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "detector",
         help="make, train and evaluate the YOLO-style brick detector",
         description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
     )
     sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     d = sub.add_parser("dataset", help="render labelled views from the twin")
@@ -53,7 +64,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     d.add_argument("--count", type=int, default=2000, help="number of views (default 2000)")
     d.add_argument("--seed", type=int, default=0, help="randomisation seed (default 0)")
     d.add_argument("--size", type=_size, default=(320, 240), help="WIDTHxHEIGHT (default 320x240)")
-    d.add_argument("--out", type=Path, required=True, help="output .npz")
+    d.add_argument("--out", type=Path, required=True, metavar="PATH", help="output .npz")
+    add_force(d)
+    add_quiet(d)
     d.set_defaults(func=_dataset)
 
     t = sub.add_parser("train", help="train the detector on a dataset")
@@ -66,10 +79,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     t.add_argument(
         "--out",
         type=Path,
-        default=DEFAULT_WEIGHTS,
-        help=f"weights (default {DEFAULT_WEIGHTS.name})",
+        default=TRAIN_OUT,
+        metavar="PATH",
+        help=f"weights .pt (default {TRAIN_OUT}; the shipped weights only with --force)",
     )
-    t.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_force(t)
+    add_quiet(t)
     t.set_defaults(func=_train)
 
     e = sub.add_parser("eval", help="mAP@0.5 per class on a held-out set")
@@ -77,7 +92,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     e.add_argument(
         "--weights", type=Path, default=DEFAULT_WEIGHTS, help="weights (default: shipped)"
     )
-    e.add_argument("--json", type=Path, default=None, help="also write the figures as JSON")
+    e.add_argument(
+        "--json", type=Path, default=None, metavar="PATH", help="also write the figures as JSON"
+    )
+    add_force(e)
+    add_quiet(e)
     e.set_defaults(func=_eval)
 
 
@@ -87,13 +106,21 @@ def _dataset(args: argparse.Namespace) -> int:
 
     from pgswarm.errors import PgswarmError
     from pgswarm.perception.detector.dataset import DetectionSet
+    from pgswarm.results import atomic_path, check_output
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.labelled_views import render_labelled_views
 
-    if args.count <= 0:
-        raise PgswarmError(f"--count must be > 0, got {args.count}")
+    if not 0 < args.count <= 1_000_000:
+        raise PgswarmError(f"--count must be 1..1000000, got {args.count}")
+    check_seed(args.seed)
+    out = check_output(args.out, "--out", (".npz",), args.force)
     layout = load_scenario(args.scenario).layout(args.layout)
-    bar = tqdm(total=args.count, desc="rendering", unit="view", disable=not sys.stderr.isatty())
+    bar = tqdm(
+        total=args.count,
+        desc="rendering",
+        unit="view",
+        disable=args.quiet or not sys.stderr.isatty(),
+    )
 
     def tick(_index: int) -> None:
         bar.update()
@@ -102,8 +129,8 @@ def _dataset(args: argparse.Namespace) -> int:
     views = render_labelled_views(layout, args.count, args.seed, width, height, progress=tick)
     bar.close()
     views.meta["scenario"] = args.scenario
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    DetectionSet(views.images, views.boxes, views.labels, views.meta).save(args.out)
+    with atomic_path(out) as tmp:
+        DetectionSet(views.images, views.boxes, views.labels, views.meta).save(tmp)
     n_boxes = sum(len(b) for b in views.boxes)
     print(f"wrote {args.out}: {args.count} views, {n_boxes} boxes")
     return 0
@@ -113,10 +140,18 @@ def _train(args: argparse.Namespace) -> int:
     import torch
     from tqdm import tqdm
 
+    from pgswarm.errors import InputError
     from pgswarm.perception.detector.dataset import DetectionSet
     from pgswarm.perception.detector.model import DetectorConfig
     from pgswarm.perception.detector.train import TrainConfig, train_detector
+    from pgswarm.results import atomic_path, check_output
 
+    check_seed(args.seed)
+    if args.out.resolve() == SHIPPED_WEIGHTS.resolve() and not args.force:
+        raise InputError(
+            "--out: these are the shipped weights; pass --force to replace them", args.out
+        )
+    out = check_output(args.out, "--out", (".pt",), args.force)
     if not torch.cuda.is_available():
         torch.set_num_threads(1)
     data = DetectionSet.load(args.data)
@@ -145,20 +180,20 @@ def _train(args: argparse.Namespace) -> int:
     )
     bar.close()
     seconds = time.perf_counter() - started
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    model.save(
-        args.out,
-        {
-            "command": "pgswarm detector train "
-            + shlex.join(sys.argv[3:] if len(sys.argv) > 3 else []),
-            "seed": args.seed,
-            "data": data.meta,
-            "epochs": args.epochs,
-            "train_seconds": round(seconds, 1),
-            "final_loss": round(history[-1]["loss"], 4),
-            "device": "cpu",
-        },
-    )
+    with atomic_path(out) as tmp:
+        model.save(
+            tmp,
+            {
+                "command": "pgswarm detector train "
+                + shlex.join(sys.argv[3:] if len(sys.argv) > 3 else []),
+                "seed": args.seed,
+                "data": data.meta,
+                "epochs": args.epochs,
+                "train_seconds": round(seconds, 1),
+                "final_loss": round(history[-1]["loss"], 4),
+                "device": "cpu",
+            },
+        )
     print(f"wrote {args.out} after {seconds:.0f} s; final loss {history[-1]['loss']:.3f}")
     return 0
 
@@ -167,11 +202,14 @@ def _eval(args: argparse.Namespace) -> int:
     import numpy as np
     import torch
 
-    from pgswarm.perception.detector import CLASSES, BrickDetector, mean_average_precision
+    from pgswarm.perception.detector import CLASSES, mean_average_precision
     from pgswarm.perception.detector.dataset import DetectionSet
+    from pgswarm.results import check_output, metadata, utc_now, write_json
 
+    started_utc, start = utc_now(), time.perf_counter()
+    out = None if args.json is None else check_output(args.json, "--json", None, args.force)
     torch.set_num_threads(1)
-    model = BrickDetector.load(args.weights)
+    model = load_detector(args.weights, "--weights")
     data = DetectionSet.load(args.data)
     detections = []
     started = time.perf_counter()
@@ -202,6 +240,11 @@ def _eval(args: argparse.Namespace) -> int:
     print(
         f"inference: {single_rate:.0f} frames/s one at a time, {batch_rate:.0f} in batches of 16 (one thread)"
     )
-    if args.json:
-        args.json.write_text(json.dumps(result, indent=2))
+    if out is not None:
+        from pgswarm.results import file_identity
+
+        meta = metadata(started_utc, time.perf_counter() - start)
+        meta["detector_weights"] = file_identity(args.weights)
+        meta["data"] = file_identity(args.data)
+        write_json(out, {**result, "meta": meta})
     return 0

@@ -7,7 +7,8 @@ Subcommands:
   robot around the Brick Layering physical arena for S simulated seconds with the camera
   pipeline at 5 Hz (:func:`measure_localization`), render N views of bricks at 0.4-1.5 m
   (:func:`measure_bricks`), fit :class:`~pgswarm.perception.oracle.NoiseModel` and write it
-  (default: the shipped ``pgswarm/perception/noise_model.yaml``) with its provenance.
+  with its provenance to ``--output`` (default ``out/noise_model.yaml``; the shipped
+  ``pgswarm/perception/noise_model.yaml`` or any existing file only with ``--force``).
 - ``pgswarm perception show [PATH]``: print a noise model file.
 
 This module is wiring (like a runner): it builds the twin and feeds its frames through the same
@@ -29,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from pgswarm.commands._common import HelpFormatter, add_force, add_quiet, check_seed, exit_epilog
 from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = [
@@ -38,6 +40,9 @@ __all__ = [
     "measure_localization",
     "register",
 ]
+
+DEFAULT_OUTPUT = Path("out") / "noise_model.yaml"
+"""Where fit-noise writes by default (never over the shipped model unless told to)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -55,6 +60,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit = sub.add_parser(
         "fit-noise",
         help="measure the camera pipeline in the twin and write the oracle's noise model",
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
     )
     fit.add_argument("--seconds", type=float, default=120.0, help="simulated drive [s]")
     fit.add_argument("--seed", type=int, default=0, help="seed of the route and brick views")
@@ -75,7 +82,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar=("W", "H"),
         help="camera image size [px]",
     )
-    fit.add_argument("--output", default=None, help="noise model file (default: the shipped one)")
+    fit.add_argument(
+        "--output",
+        default=None,
+        metavar="PATH",
+        help=f"noise model file (default {DEFAULT_OUTPUT}); the shipped "
+        "pgswarm/perception/noise_model.yaml only with --force",
+    )
+    add_force(fit)
+    add_quiet(fit)
     fit.set_defaults(func=_fit_noise)
     show = sub.add_parser("show", help="print a noise model file")
     show.add_argument("path", nargs="?", default=None, help="file (default: the shipped one)")
@@ -477,11 +492,23 @@ def _fit_noise(args: argparse.Namespace) -> int:
     from pgswarm import __version__
     from pgswarm.errors import InputError
     from pgswarm.perception.oracle import NOISE_MODEL_PATH
+    from pgswarm.results import atomic_path, check_output
 
-    if not (math.isfinite(args.seconds) and args.seconds >= 1.0):
-        raise InputError(f"--seconds must be >= 1 [s], got {args.seconds}")
-    if args.views < 1:
-        raise InputError(f"--views must be >= 1, got {args.views}")
+    if not (math.isfinite(args.seconds) and 1.0 <= args.seconds <= 24 * 3600):
+        raise InputError(f"--seconds must be 1..86400 [s], got {args.seconds}")
+    if not 1 <= args.views <= 100_000:
+        raise InputError(f"--views must be 1..100000, got {args.views}")
+    check_seed(args.seed)
+    if not (16 <= args.resolution[0] <= 1920 and 16 <= args.resolution[1] <= 1080):
+        raise InputError(f"--resolution must be 16..1920 x 16..1080, got {args.resolution}")
+    force = bool(getattr(args, "force", False))
+    out = Path(args.output) if args.output else DEFAULT_OUTPUT
+    if out.resolve() == NOISE_MODEL_PATH.resolve() and not force:
+        raise InputError(
+            "--output: this is the shipped noise model; pass --force to replace it", out
+        )
+    out = check_output(out, "--output", (".yaml", ".yml"), force)
+    quiet = bool(getattr(args, "quiet", False))
     weights: Path | None = None
     if args.detector == "auto":
         weights = SHIPPED_WEIGHTS if SHIPPED_WEIGHTS.is_file() else None
@@ -494,13 +521,15 @@ def _fit_noise(args: argparse.Namespace) -> int:
             shown = str(weights.resolve().relative_to(Path(__file__).resolve().parents[2]))
     detector = None
     if weights is not None:
-        from pgswarm.perception.detector import BrickDetector
+        from pgswarm.commands._common import load_detector
 
-        detector = BrickDetector.load(weights)
+        detector = load_detector(weights, "--detector")
     resolution = (int(args.resolution[0]), int(args.resolution[1]))
-    print(f"localisation: driving {args.seconds:g} s in the twin ...", file=sys.stderr)
+    if not quiet:
+        print(f"localisation: driving {args.seconds:g} s in the twin ...", file=sys.stderr)
     loc = measure_localization(args.seconds, args.seed, resolution)
-    print(f"bricks: {args.views} views ...", file=sys.stderr)
+    if not quiet:
+        print(f"bricks: {args.views} views ...", file=sys.stderr)
     bricks = measure_bricks(args.views, args.seed, resolution, detector, detector_name=shown)
     provenance = {
         "command": (
@@ -518,9 +547,17 @@ def _fit_noise(args: argparse.Namespace) -> int:
         "brick_boxes": bricks.boxes,
         "brick_range": "camera centre to brick centre [m]",
     }
+    from pgswarm.results import git_commit
+
+    provenance["commit"] = git_commit()
+    provenance["argv"] = list(sys.argv)
+    if weights is not None:
+        from pgswarm.results import file_identity
+
+        provenance["detector_weights"] = file_identity(weights)
     model = fit_from_measurements(loc, bricks, provenance)
-    out = Path(args.output) if args.output else NOISE_MODEL_PATH
-    model.save(out)
+    with atomic_path(out) as tmp:
+        model.save(tmp)
     print(_format(model))
     print(f"wrote {out}", file=sys.stderr)
     return 0

@@ -1,11 +1,14 @@
-"""``pgswarm plan DOMAIN PROBLEM [--json]``: plan a PDDL problem with GraphPlan and print it.
+"""``pgswarm plan DOMAIN PROBLEM | SCENARIO [PROBLEM] [--json [PATH]]``: plan with GraphPlan.
 
 Text output: one line per step, parallel actions side by side; a summary goes to stderr.
-``--json``: ``{"steps": [["(fill-area1 red-brick)"], ...], "length": 4, "planner": ...}``.
-``--scenario NAME [PROBLEM]``: the scenario's domain and problem, or one of its other problem
-files (a path, or a name under ``scenarios/NAME/problems/`` such as ``after_step2``).
+``--json``: ``{"steps": [["(fill-area1 red-brick)"], ...], "length": 4, "planner": ...}`` on
+stdout, or with ``--json PATH`` written atomically to PATH with its ``meta``.
+``SCENARIO [PROBLEM]`` (or ``--scenario NAME``): the scenario's domain and problem, or one of
+its other problem files (a path, or a name under ``scenarios/NAME/problems/`` such as
+``after_step2``).
 
-Exit codes: 0 with a plan, 2 for an unsolvable problem, 1 for bad input.
+Exit codes: 0 with a plan, 3 (:data:`~pgswarm.exit_codes.EXIT_UNSOLVABLE`) for an unsolvable
+problem, 1 for bad input, 2 for a command-line usage error.
 """
 
 from __future__ import annotations
@@ -13,13 +16,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
+from pgswarm.commands._common import HelpFormatter, add_force, exit_epilog
 from pgswarm.errors import InputError
+from pgswarm.exit_codes import EXIT_UNSOLVABLE
 
 __all__ = ["EXIT_UNSOLVABLE", "register", "resolve_files", "run"]
-
-EXIT_UNSOLVABLE = 2
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,17 +35,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "Parse a PDDL domain and problem (STRIPS, typing, negative preconditions, "
             "equality), ground them and run GraphPlan. Prints one line per step with the "
             "step's parallel actions side by side, or JSON with --json. Exit code 0 with a "
-            "plan, 2 when the problem is unsolvable, 1 on bad input."
+            f"plan, {EXIT_UNSOLVABLE} when the problem is unsolvable, 1 on bad input."
         ),
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
     )
     p.add_argument(
         "files",
         nargs="*",
         metavar="FILE",
-        help="DOMAIN PROBLEM; with --scenario, an optional PROBLEM (path or problems/ name)",
+        help="DOMAIN PROBLEM (two PDDL files), or SCENARIO [PROBLEM]: a scenario (a name under "
+        "scenarios/, a folder, or its scenario.yaml) and optionally one of its problems (path "
+        "or problems/ name)",
     )
-    p.add_argument("--scenario", default=None, help="use scenarios/<name>'s PDDL files")
-    p.add_argument("--json", action="store_true", help="print the plan as JSON")
+    p.add_argument("--scenario", default=None, help="the scenario, as an option (same as SCENARIO)")
+    p.add_argument(
+        "--json",
+        nargs="?",
+        const="-",
+        default=None,
+        metavar="PATH",
+        help="the plan as JSON: to stdout, or written to PATH",
+    )
+    add_force(p)
     p.add_argument(
         "--no-symmetry",
         action="store_true",
@@ -51,7 +67,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def resolve_files(scenario: str | None, files: list[str]) -> tuple[Path, Path]:
-    """The (domain, problem) paths for the command's arguments. Raises InputError."""
+    """The (domain, problem) paths for the command's arguments. Raises InputError.
+
+    Without ``scenario``, a first argument that is not a PDDL file names the scenario.
+    """
+    if scenario is None and files:
+        first = Path(files[0])
+        if not first.is_file() or first.suffix in (".yaml", ".yml"):
+            scenario, files = files[0], files[1:]
     if scenario is None:
         if len(files) != 2:
             raise InputError(
@@ -83,15 +106,40 @@ def resolve_files(scenario: str | None, files: list[str]) -> tuple[Path, Path]:
 
 def run(args: argparse.Namespace) -> int:
     """Plan and print; returns the exit code."""
-    from pgswarm.planning import UnsolvableError, load_problem, make_plan
+    import time
 
-    domain, problem_path = resolve_files(args.scenario, list(args.files))
+    from pgswarm.planning import UnsolvableError, load_problem, make_plan
+    from pgswarm.results import check_input_size, check_output, metadata, utc_now, write_json
+
+    started_utc, start = utc_now(), time.perf_counter()
+    files = list(args.files)
+    if args.json is not None and args.json.endswith(".pddl"):
+        # `plan --json DOMAIN PROBLEM`: --json took a PDDL file; it meant stdout.
+        files.insert(0, args.json)
+        args.json = "-"
+    out = None
+    if args.json not in (None, "-"):
+        out = check_output(args.json, "--json", None, bool(getattr(args, "force", False)))
+    domain, problem_path = resolve_files(args.scenario, files)
+    for path in (domain, problem_path):
+        if path.is_file():
+            check_input_size(path)
     problem = load_problem(domain, problem_path)
+
+    def emit(data: Mapping[str, object]) -> None:
+        if out is None:
+            print(json.dumps(data))
+            return
+        meta = metadata(started_utc, time.perf_counter() - start)
+        meta["domain"], meta["problem"] = _identity(domain), _identity(problem_path)
+        write_json(out, {**data, "meta": meta})
+        print(f"wrote {out}", file=sys.stderr)
+
     try:
         plan = make_plan(problem, symmetry=not args.no_symmetry)
     except UnsolvableError as exc:
         if args.json:
-            out = {
+            result = {
                 "steps": None,
                 "solvable": False,
                 "problem": problem.name,
@@ -99,13 +147,13 @@ def run(args: argparse.Namespace) -> int:
                 "reason": exc.reason,
                 "planner": "graphplan",
             }
-            print(json.dumps(out))
+            emit(result)
         print(f"pgswarm plan: {exc}", file=sys.stderr)
         return EXIT_UNSOLVABLE
     if args.json:
         data = plan.to_json()
         data["solvable"] = True
-        print(json.dumps(data))
+        emit(data)
         return 0
     if len(plan) == 0:
         print("; the goal already holds: empty plan")
@@ -117,3 +165,9 @@ def run(args: argparse.Namespace) -> int:
         file=sys.stderr,
     )
     return 0
+
+
+def _identity(path: Path) -> object:
+    from pgswarm.results import file_identity
+
+    return file_identity(path)

@@ -1,6 +1,11 @@
-"""``pgswarm run SCENARIO``: run a scenario in a world to completion and write the result JSON.
+"""``pgswarm run SCENARIO``: run a scenario in a world to its end and write the result JSON.
 
 Example: ``pgswarm run brick_layering --agents 32 --seed 1 --events remove-red@step2+200``.
+
+Output paths are checked before the run starts (``--json``, ``--png``: their folder can be
+written, not a folder, a known extension, not an existing file unless ``--force``); the result
+is written atomically with its ``meta`` (version, commit, command line, times, scenario hash,
+noise model and detector) before anything is printed, so ``| head`` or Ctrl-C lose nothing.
 """
 
 from __future__ import annotations
@@ -8,23 +13,24 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
+from typing import Any
 
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    add_scenario,
+    exit_epilog,
+    quiet_stdout_on_broken_pipe,
+)
 from pgswarm.errors import ConfigError
 
 __all__ = ["register", "run_command"]
 
-_EVENTS_HELP = "world events, comma-separated or repeated (forms below)"
-_EPILOG = """\
-events:
-  remove-COLOUR@stepK[+D]  once step K of the initial plan is done in the world, take every
-                           COLOUR brick out of the areas into the field; the external sensor
-                           starts telling agents near it D ticks later (adaptability)
-  remove-COLOUR@tickT[+D]  the same at tick T
-  churn:P:LO-HI[:x2]       every P ticks add or remove a random agent, keeping the count in
-                           LO..HI; with :x2 double or halve it (robustness)
-  agents+N@tickT           add N agents (late joiners) at tick T
-  agents-N@tickT           remove N random agents at tick T
-
+_EVENTS_TOKEN = "@EVENTS_HELP@"
+_EPILOG = f"""\
+{_EVENTS_TOKEN}
 examples:
   pgswarm run brick_layering --agents 32 --seed 1
   pgswarm run brick_layering --agents 32 --events remove-red@step2+200
@@ -33,66 +39,119 @@ examples:
   pgswarm run brick_layering --world twin --png out/twin.png   (4 LoCoBots in MuJoCo)
   pgswarm run brick_layering --world twin --events remove-red@step2+100
 
-Ticks are the world's: 0.2 s in the flat world, 0.05 s (the control period) in the twin.
+{exit_epilog(outcomes=True)}
 """
+
+
+class _RunHelp(HelpFormatter):
+    """Fills in the events grammar (:data:`pgswarm.runner.EVENTS_HELP`, written once) only
+    when the help is printed, so registering ``run`` does not import the runner."""
+
+    def _format_text(self, text: str) -> str:
+        if _EVENTS_TOKEN in text:
+            from pgswarm.runner import EVENTS_HELP
+
+            text = text.replace(_EVENTS_TOKEN, EVENTS_HELP)
+        return super()._format_text(text)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` subcommand."""
     p = subparsers.add_parser(
         "run",
-        help="run a scenario in the flat world or the MuJoCo twin to completion",
+        help="run a scenario in the flat world or the MuJoCo twin to its end",
         description=(
-            "Run a scenario with N agents until every agent is done (or --max-ticks), print a "
-            "summary and write the result as JSON. Worlds: flat (the fast 2D world) and twin "
+            "Run a scenario with N agents until every agent is done (or --max-ticks), write "
+            "the result as JSON and print a summary. Worlds: flat (the fast 2D world) and twin "
             "(LoCoBot PX100s in MuJoCo physics, the scenario's default layout)."
         ),
         epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=_RunHelp,
     )
-    p.add_argument("scenario", help="scenario name (scenarios/<name>) or folder")
-    p.add_argument(
-        "--world", default="flat", choices=("flat", "twin"), help="world backend (default flat)"
-    )
+    add_scenario(p)
+    p.add_argument("--world", default="flat", choices=("flat", "twin"), help="world backend")
     p.add_argument(
         "--perception",
         default="oracle",
         choices=("oracle", "camera", "truth"),
         help=(
-            "twin only: oracle (default; ground truth plus the noise model fitted from the "
-            "camera pipeline), camera (rendered RGB-D: AprilTag localisation, brick detector, "
+            "twin only: oracle (ground truth plus the noise model fitted from the camera "
+            "pipeline), camera (rendered RGB-D: AprilTag localisation, brick detector, "
             "~15x slower) or truth (noise-free ground truth, for debugging)"
         ),
     )
-    p.add_argument("--agents", type=int, default=None, help="number of agents (layout default)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--agents", type=int, default=None, help="number of agents (layout's)")
+    p.add_argument("--seed", type=int, default=0, help="random seed, 0..2**32-1")
     p.add_argument(
         "--layout",
         default=None,
-        help="layout of the scenario, e.g. large or physical (default: large when present)",
+        help="layout of the scenario, e.g. large or physical (large when present, else the "
+        "scenario's default)",
     )
     p.add_argument(
         "--bricks-per-area",
         type=int,
         default=None,
-        help="area size K: K slots per area and K bricks per colour (default: the layout's)",
+        metavar="K",
+        help="area size K: K slots per area and K bricks per colour (the layout's)",
     )
-    p.add_argument("--events", action="append", default=[], metavar="SPEC", help=_EVENTS_HELP)
-    p.add_argument("--max-ticks", type=int, default=100_000, help="tick limit (default 100000)")
-    p.add_argument("--radio-range", type=float, default=1.0, help="radio range [m] (default 1)")
-    p.add_argument("--png", default=None, help="draw the final state to this PNG file")
-    p.add_argument("--json", default=None, help="result file (default out/run_....json)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--events",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="world events, comma-separated or repeated (forms below)",
+    )
+    p.add_argument("--max-ticks", type=int, default=100_000, help="tick limit")
+    p.add_argument("--radio-range", type=float, default=1.0, help="radio range [m]")
+    p.add_argument("--png", default=None, metavar="PATH", help="draw the final state to this PNG")
+    p.add_argument(
+        "--json",
+        default=None,
+        metavar="PATH",
+        help="result file (default: out/run_<scenario>_<layout>_<world>_n<agents>_s<seed>"
+        "[_<events>]_<options hash>.json)",
+    )
+    add_force(p)
+    add_quiet(p)
     p.set_defaults(func=run_command)
 
 
-def run_command(args: argparse.Namespace) -> int:
-    """Run, print the summary, write JSON (and PNG). Exit 0 when the run completed, else 3."""
-    from pgswarm.exit_codes import OUTCOME_EXIT
-    from pgswarm.runner import RunOptions, default_json_path, run
+_STATES = {
+    "completed": "completed (world goal held)",
+    "tick_limit": "NOT completed: tick limit reached",
+    "goal_not_held": "NOT completed: agents done but the world does not hold the goal",
+    "no_agents": "NOT completed: no agents left",
+    "replan_storm": "NOT completed: replanning storm (no progress)",
+    "interrupted": "interrupted",
+}
 
+
+def run_command(args: argparse.Namespace) -> int:
+    """Check outputs, build, run, write JSON (and PNG), print the summary; the exit code is
+    the outcome's (:data:`pgswarm.exit_codes.OUTCOME_EXIT`)."""
+    import math
+
+    from pgswarm.results import IMAGE_SUFFIXES, check_output, utc_now
+
+    started_utc = utc_now()
+    start = time.perf_counter()
+    force = bool(getattr(args, "force", False))
+    # Outputs first: a bad path fails now, not after the run.
+    json_path = None if args.json is None else check_output(args.json, "--json", None, force)
+    png_path = None if args.png is None else check_output(args.png, "--png", IMAGE_SUFFIXES, force)
+    if json_path is not None and png_path is not None and json_path.resolve() == png_path.resolve():
+        raise ConfigError("--json and --png name the same file")
     if args.max_ticks < 1:
         raise ConfigError(f"must be >= 1, got {args.max_ticks}", key="--max-ticks")
+    if not math.isfinite(args.radio_range) or args.radio_range < 0:
+        raise ConfigError(
+            f"must be a finite number >= 0 [m], got {args.radio_range}", key="--radio-range"
+        )
+
+    from pgswarm.exit_codes import OUTCOME_EXIT
+    from pgswarm.runner import RunOptions, build, default_json_path, loop, summarise
+
     opts = RunOptions(
         scenario=args.scenario,
         world=args.world,
@@ -105,73 +164,116 @@ def run_command(args: argparse.Namespace) -> int:
         radio_range=args.radio_range,
         perception=args.perception,
     )
+    built = build(opts)
+    if json_path is None:
+        json_path = check_output(default_json_path(built), "--json (default)", None, force)
     bar = None
     progress = None
     if not args.quiet and sys.stderr.isatty():
         from tqdm import tqdm
 
-        bar = tqdm(total=opts.max_ticks, unit="tick", file=sys.stderr, leave=False)
+        from pgswarm.runner import ProgressInfo
 
-        def progress(tick: int, deliveries: int, agents: int) -> None:
+        start_info = ProgressInfo.of(built, 0)
+        bar = tqdm(
+            total=start_info.bricks_goal,
+            initial=start_info.bricks_laid,
+            unit="brick",
+            desc="bricks laid",
+            file=sys.stderr,
+            leave=False,
+        )
+
+        def progress(info: ProgressInfo) -> None:
+            """Bricks laid toward the goal; plan step, agents and tick in the postfix."""
             assert bar is not None
-            bar.n = tick
-            bar.set_postfix(deliveries=deliveries, agents=agents, refresh=False)
+            bar.n = info.bricks_laid
+            step = f"{info.step}/{info.steps}" if info.steps else "-"
+            bar.set_postfix_str(
+                f"step {step}, {info.agents} agents, tick {info.tick}/{info.max_ticks}",
+                refresh=False,
+            )
             bar.refresh()
 
-    start = time.perf_counter()
     try:
-        result = run(opts, progress=progress)
+        outcome, ticks = loop(built, progress)
     finally:
         if bar is not None:
             bar.close()
+    result = summarise(built, outcome, ticks)
     wall = time.perf_counter() - start
-    json_path = result.write(args.json or default_json_path(result))
-    state = {
-        "completed": "completed (world goal held)",
-        "tick_limit": "NOT completed: tick limit reached",
-        "goal_not_held": "NOT completed: agents done but the world does not hold the goal",
-        "no_agents": "NOT completed: no agents left",
-        "replan_storm": "NOT completed: replanning storm (no progress)",
-        "interrupted": "interrupted",
-    }[result.outcome]
-    print(
-        f"{result.scenario} [{result.layout}] world={result.world} fidelity={result.fidelity} "
-        f"agents={result.agents_initial} seed={result.seed}: {state}"
-    )
-    print(f"  ticks to completion: {result.ticks} ({result.ticks * result.dt:.0f} s simulated)")
-    by = ", ".join(
-        f"{area} {colour} {n}"
-        for area, cols in sorted(result.deliveries.items())
-        for colour, n in sorted(cols.items())
-    )
-    print(f"  deliveries: {result.deliveries_total} ({by or 'none'})")
-    print(f"  replans: {result.replans}; final epochs agree: {result.agreement['agreed']}")
-    for ev in result.events:
-        print("  event:", ", ".join(f"{k}={v}" for k, v in ev.items()))
-    print(f"  wall time: {wall:.2f} s; result: {json_path}")
-    if args.png is not None and result.world_state is not None:
-        _draw(result.world_state, args.png)
-        print(f"  picture: {args.png}")
-    return OUTCOME_EXIT[result.outcome]
+    # Results before words: the files exist even if stdout's reader has gone.
+    data = result.to_dict()
+    data["meta"] = _meta(built, started_utc, wall)
+    from pgswarm.results import write_json
+
+    write_json(json_path, data)
+    if png_path is not None and result.world_state is not None:
+        _draw(
+            result.world_state,
+            png_path,
+            f"{result.scenario} [{result.layout}], {result.world} world: {result.outcome}",
+        )
+    code = OUTCOME_EXIT[result.outcome]
+    if result.outcome == "interrupted":
+        print(
+            f"pgswarm run: interrupted at tick {result.ticks}; partial result: {json_path}",
+            file=sys.stderr,
+        )
+        return code
+    with quiet_stdout_on_broken_pipe():
+        print(
+            f"{result.scenario} [{result.layout}] world={result.world} "
+            f"fidelity={result.fidelity} agents={result.agents_initial} seed={result.seed}: "
+            f"{_STATES[result.outcome]}"
+        )
+        print(f"  ticks to completion: {result.ticks} ({result.ticks * result.dt:.0f} s simulated)")
+        by = ", ".join(
+            f"{area} {colour} {n}"
+            for area, cols in sorted(result.deliveries.items())
+            for colour, n in sorted(cols.items())
+        )
+        print(f"  deliveries: {result.deliveries_total} ({by or 'none'})")
+        print(f"  replans: {result.replans}; final epochs agree: {result.agreement['agreed']}")
+        for ev in result.events:
+            print("  event:", ", ".join(f"{k}={v}" for k, v in ev.items()))
+        print(f"  wall time: {wall:.2f} s; result: {json_path}")
+        if png_path is not None and result.world_state is not None:
+            print(f"  picture: {png_path}")
+        sys.stdout.flush()
+    return code
 
 
-def _draw(world: object, path: str) -> None:
-    """The final state as a PNG: the flat world's drawing, or the twin's overview camera."""
-    from pgswarm.flat import FlatWorld
+def _meta(built: Any, started_utc: Any, wall: float) -> dict[str, Any]:
+    """The result's ``meta``: provenance plus the noise model / detector a twin run used."""
+    from pgswarm.results import file_identity, metadata
 
-    if isinstance(world, FlatWorld):
-        from pgswarm.flat.render import draw_world
+    extra: dict[str, Any] = {}
+    if built.opts.world == "twin":
+        if built.opts.perception == "oracle":
+            from pgswarm.perception.oracle import NOISE_MODEL_PATH
 
-        draw_world(world, path)
-        return
-    from pathlib import Path
+            extra["noise_model"] = file_identity(NOISE_MODEL_PATH)
+        if built.opts.perception == "camera":
+            from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
-    from PIL import Image
+            extra["detector_weights"] = file_identity(SHIPPED_WEIGHTS)
+    return metadata(started_utc, wall, built.scenario.directory, **extra)
 
-    from pgswarm.sim.render import Renderer
 
-    scene = world.scene  # type: ignore[attr-defined]
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with Renderer(scene.model, 960, 720) as renderer:
-        Image.fromarray(renderer.rgb(scene.data, "overview")).save(out)
+def _draw(world: object, path: Path, title: str | None = None) -> None:
+    """The final state as a PNG (written atomically) with ``title`` in its header: the flat
+    world's drawing, or the twin's overview camera with labels and row close-ups."""
+    from pgswarm.results import atomic_path
+
+    with atomic_path(path) as tmp:
+        from pgswarm.flat import FlatWorld
+
+        if isinstance(world, FlatWorld):
+            from pgswarm.flat.render import draw_world
+
+            draw_world(world, tmp, title=title)
+            return
+        from pgswarm.commands._twin_picture import twin_picture
+
+        twin_picture(world.scene, tmp, title=title)  # type: ignore[attr-defined]

@@ -11,6 +11,15 @@ import argparse
 import os
 from pathlib import Path
 
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    add_scenario,
+    check_seed,
+    exit_epilog,
+)
+
 __all__ = ["register", "run"]
 
 
@@ -24,12 +33,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "everything settles, and render the overview camera and robot r0's camera headless "
             "(MUJOCO_GL=egl)."
         ),
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
     )
-    p.add_argument("scenario", help="scenario name (scenarios/<name>) or folder")
-    p.add_argument("--robots", type=int, default=None, help="robot count (default: the layout's)")
+    add_scenario(p)
+    p.add_argument(
+        "--agents",
+        "--robots",
+        dest="robots",
+        type=int,
+        default=None,
+        help="robot count (default: the layout's)",
+    )
     p.add_argument("--layout", default=None, help="layout name (default: the scenario's default)")
     p.add_argument("--seed", type=int, default=0, help="placement seed (default 0)")
-    p.add_argument("--png", type=Path, default=Path("out.png"), help="overview image path")
+    p.add_argument(
+        "--png", type=Path, default=Path("out.png"), metavar="PATH", help="overview image path"
+    )
     p.add_argument("--width", type=int, default=960, help="overview width [px] (default 960)")
     p.add_argument("--height", type=int, default=720, help="overview height [px] (default 720)")
     p.add_argument(
@@ -41,16 +61,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=0.5,
         help="r0's camera tilt target while settling [rad], positive looks down (0.5)",
     )
-    p.add_argument("--tag-map", type=Path, default=None, help="also write the tag map YAML here")
+    p.add_argument(
+        "--tag-map", type=Path, default=None, metavar="PATH", help="also write the tag map YAML"
+    )
+    add_force(p)
+    add_quiet(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Build, settle, render; prints the written paths. Returns the exit code."""
+    from pgswarm.results import IMAGE_SUFFIXES, check_output
+
+    png = check_output(args.png, "--png", IMAGE_SUFFIXES, args.force)
+    robot_png = png.with_name(f"{png.stem}_r0{png.suffix}")
+    check_output(robot_png, "--png (robot r0's view)", IMAGE_SUFFIXES, args.force)
+    if args.tag_map is not None:
+        check_output(args.tag_map, "--tag-map", (".yaml", ".yml"), args.force)
+    check_seed(args.seed)
     os.environ.setdefault("MUJOCO_GL", "egl")
     from PIL import Image
 
+    from pgswarm.commands._twin_picture import twin_picture
     from pgswarm.errors import ConfigError
+    from pgswarm.results import atomic_path
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.render import Renderer
     from pgswarm.sim.scene import build_scene
@@ -74,16 +108,14 @@ def run(args: argparse.Namespace) -> int:
     if "r0" in scene.robots:
         scene.set_control("r0", "tilt", args.tilt)
     scene.step(round(args.settle / scene.dt))
-    png = Path(args.png)
-    png.parent.mkdir(parents=True, exist_ok=True)
     written = []
-    with Renderer(scene.model, args.width, args.height) as renderer:
-        Image.fromarray(renderer.rgb(scene.data, "overview")).save(png)
-        written.append(png)
+    with atomic_path(png) as tmp:
+        title = f"{scenario.name} [{layout.name}], MuJoCo twin, seed {args.seed}"
+        twin_picture(scene, tmp, title=title, width=args.width, height=args.height)
+    written.append(png)
     if "r0" in scene.robots:
-        robot_png = png.with_name(f"{png.stem}_r0{png.suffix or '.png'}")
-        with Renderer(scene.model, 640, 480) as renderer:
-            Image.fromarray(renderer.rgb(scene.data, scene.robots["r0"].camera)).save(robot_png)
+        with Renderer(scene.model, 640, 480) as renderer, atomic_path(robot_png) as tmp:
+            Image.fromarray(renderer.rgb(scene.data, scene.robots["r0"].camera)).save(tmp)
         written.append(robot_png)
     if args.tag_map is not None:
         written.append(write_tag_map(layout, args.tag_map))

@@ -48,7 +48,7 @@ from pgswarm.planning import (
     load_problem,
     make_plan,
 )
-from pgswarm.scenario import Scenario
+from pgswarm.scenario import BRICK_COLORS, Scenario
 
 __all__ = [
     "FIELD",
@@ -166,7 +166,10 @@ class Mappings:
         return value
 
     def _objects(self, value: Any) -> dict[str, str]:
+        """Every PDDL object of the problem -> a world item of a known kind: a brick colour,
+        an area of the layout or the field."""
         spec = self._section(value, "mappings.objects")
+        kinds = {*BRICK_COLORS, *self.area_sizes, FIELD}
         out: dict[str, str] = {}
         for obj, world in spec.items():
             key = f"mappings.objects.{obj}"
@@ -174,8 +177,29 @@ class Mappings:
                 raise self._fail(key, f"unknown object; objects: {choices(self.problem.objects)}")
             if not isinstance(world, str) or not world:
                 raise self._fail(key, f"expected a world name (string), got {world!r}")
+            if world not in kinds:
+                raise self._fail(
+                    key,
+                    f"unknown world item {world!r}; items: {choices(kinds)} (brick colours, "
+                    "areas of the layout, field)",
+                )
             out[str(obj)] = world
+        missing = [o for o in self.problem.objects if o not in out]
+        if missing:
+            raise self._fail(
+                f"mappings.objects.{missing[0]}",
+                f"PDDL object of the problem has no world item; unmapped: {choices(missing)}",
+            )
         return out
+
+    def _boolean(self, expr: Expr, key: str, text: str) -> None:
+        """Refuse an expression whose value is a number rather than true/false."""
+        if not _is_boolean(expr):
+            raise self._fail(
+                key,
+                f"expression {text!r} is a number, not a condition; write a comparison such "
+                "as 'count(...) >= size(...)'",
+            )
 
     def _expr(self, text: Any, key: str) -> Expr:
         try:
@@ -259,6 +283,7 @@ class Mappings:
             if text is None:
                 raise self._fail(ckey, "is required")
             expr = self._expr(text, ckey)
+            self._boolean(expr, ckey, str(text))
             pools = self.vocab.actions[name]
             self._check_grounding(expr, ckey, str(text), self._bindings(schema_params, pools))
             out[name] = ActionMapping(name, schema_params, behavior, template, expr, str(text))
@@ -281,6 +306,7 @@ class Mappings:
             text = spec[name]
             params = preds[name].params
             expr = self._expr(text, key)
+            self._boolean(expr, key, str(text))
             bindings = self._bindings(params, self.vocab.predicates[name])
             self._check_grounding(expr, key, str(text), bindings)
             out[name] = PredicateMapping(name, params, expr, str(text))
@@ -317,6 +343,23 @@ class Mappings:
                 out.append(GroundPredicate(atom, str(atom), compiled))
             self._ground_predicates = tuple(out)
         return self._ground_predicates
+
+
+_BOOLEAN_OPS = ("==", "!=", ">=", "<=", ">", "<", "and", "or")
+
+
+def _is_boolean(expr: Expr) -> bool:
+    """Whether an expression's value is a truth value: a comparison, and/or/not, init(),
+    sensed(), true/false (0/1), or an if() whose branches are."""
+    if expr.kind == "op":
+        return expr.op in _BOOLEAN_OPS
+    if expr.kind in ("not", "init", "sensed"):
+        return True
+    if expr.kind == "num":
+        return expr.value in (0, 1)
+    if expr.kind == "if":
+        return all(_is_boolean(c) for c in expr.children[1:])
+    return False
 
 
 @dataclass

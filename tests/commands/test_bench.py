@@ -43,9 +43,14 @@ def test_camera_perception_names_missing_weights(
 def test_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "grasp", "--trials", "0"]) == 1
     assert "--trials" in capsys.readouterr().err
-    missing = tmp_path / "nope" / "out.json"
-    assert main(["bench", "grasp", "--trials", "1", "--json", str(missing)]) == 1
-    assert "does not exist" in capsys.readouterr().err
+    (tmp_path / "file").write_text("x")
+    under_a_file = tmp_path / "file" / "out.json"
+    assert main(["bench", "grasp", "--trials", "1", "--json", str(under_a_file)]) == 1
+    assert "is not a folder" in capsys.readouterr().err
+    assert main(["bench", "grasp", "--trials", "1", "--json", str(tmp_path)]) == 1
+    assert "is a folder" in capsys.readouterr().err
+    assert main(["bench", "grasp", "--seed", "-1"]) == 1
+    assert "0..4294967295" in capsys.readouterr().err
     assert main(["bench", "grasp", "--oracle-noise", "-1", "0"]) == 1
     assert "--oracle-noise" in capsys.readouterr().err
     with pytest.raises(SystemExit):

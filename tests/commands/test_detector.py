@@ -44,3 +44,32 @@ def test_bad_input_names_the_problem(tmp_path: Path, capsys: pytest.CaptureFixtu
         == 1
     )
     assert "not found" in capsys.readouterr().err
+
+
+def test_a_bad_weights_file_is_one_line_exit_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pgswarm.cli import main
+
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"\x00garbage")
+    code = main(["detector", "eval", "--data", str(bad), "--weights", str(bad)])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "--weights: not brick detector weights" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert main(["detector", "eval", "--data", str(bad), "--weights", str(tmp_path / "no.pt")]) == 1
+    assert "detector weights not found" in capsys.readouterr().err
+
+
+def test_train_refuses_the_shipped_weights_without_force(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pgswarm.cli import main
+    from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
+
+    code = main(
+        ["detector", "train", "--data", str(tmp_path / "d.npz"), "--out", str(SHIPPED_WEIGHTS)]
+    )
+    assert code == 1
+    assert "shipped weights; pass --force" in capsys.readouterr().err

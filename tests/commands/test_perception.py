@@ -39,7 +39,7 @@ def test_bad_arguments_exit_1_with_a_message(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["perception", "fit-noise", "--seconds", "0"]) == 1
-    assert "--seconds must be >= 1" in capsys.readouterr().err
+    assert "--seconds must be 1..86400" in capsys.readouterr().err
     assert main(["perception", "show", str(tmp_path / "missing.yaml")]) == 1
     assert "missing.yaml" in capsys.readouterr().err
 
@@ -83,3 +83,32 @@ def test_detector_boxes_are_matched_to_the_truth_by_iou_and_colour() -> None:
     assert set(rec.color[rec.detected]) <= {"red"}
     assert rec.false_positives == 3 - int(rec.detected.sum())
     assert np.all(np.isnan(rec.error_xy[~rec.detected]))
+
+
+def test_fit_noise_never_overwrites_the_shipped_model_unless_forced(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from pgswarm.perception.oracle import NOISE_MODEL_PATH
+
+    before = NOISE_MODEL_PATH.read_bytes()
+    code = main(["perception", "fit-noise", "--output", str(NOISE_MODEL_PATH), "--seconds", "4"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "this is the shipped noise model; pass --force to replace it" in err
+    assert len(err.splitlines()) == 1
+    assert NOISE_MODEL_PATH.read_bytes() == before
+
+
+def test_fit_noise_defaults_to_out_and_refuses_a_bad_detector(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pgswarm.commands.perception import DEFAULT_OUTPUT
+
+    assert DEFAULT_OUTPUT.parts[0] == "out"
+    monkeypatch.chdir(tmp_path)
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not weights")
+    assert main(["perception", "fit-noise", "--detector", str(bad), "--seconds", "4"]) == 1
+    err = capsys.readouterr().err
+    assert "--detector: not brick detector weights" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out" / "noise_model.yaml").exists()

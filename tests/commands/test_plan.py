@@ -1,4 +1,4 @@
-"""``pgswarm plan``: text and JSON output, --scenario, exit codes 0 / 1 / 2."""
+"""``pgswarm plan``: text and JSON output, the scenario positional, exit codes 0 / 1 / 3."""
 
 from __future__ import annotations
 
@@ -58,11 +58,11 @@ def test_scenario_option_and_its_problems(capsys: pytest.CaptureFixture[str]) ->
     assert capsys.readouterr().out.splitlines()[0] == "1: (empty-area3 green-brick)"
 
 
-def test_unsolvable_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+def test_unsolvable_exits_3(capsys: pytest.CaptureFixture[str]) -> None:
     args = ["plan", str(DATA / "pigeonhole-domain.pddl"), str(DATA / "pigeonhole-3in2.pddl")]
-    assert main(args) == 2
+    assert main(args) == 3  # EXIT_UNSOLVABLE, distinct from argparse's usage errors (2)
     assert "unsolvable" in capsys.readouterr().err
-    assert main([*args, "--json"]) == 2
+    assert main([*args, "--json"]) == 3
     data = json.loads(capsys.readouterr().out)
     assert data["solvable"] is False and data["steps"] is None and "termination" in data["reason"]
 
@@ -77,3 +77,33 @@ def test_bad_input_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan", "--scenario", "brick_layering", "nope"]) == 1
     assert "after_step2" in capsys.readouterr().err
     assert main(["plan", "--scenario", "no_such_scenario"]) == 1
+
+
+def test_usage_error_and_unsolvable_differ(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["plan", "--no-such-option"])
+    assert info.value.code == 2
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    assert "3    plan: the problem is unsolvable" in capsys.readouterr().out
+
+
+def test_scenario_positional_name_folder_or_yaml(capsys: pytest.CaptureFixture[str]) -> None:
+    for target in ("brick_layering", str(BRICK), str(BRICK / "scenario.yaml")):
+        assert main(["plan", target, "--json"]) == 0, target
+        assert json.loads(capsys.readouterr().out)["length"] == 4
+    assert main(["plan", "brick_layering", "after_step2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["length"] > 4
+
+
+def test_json_path_is_written_atomically_with_meta(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan.json"
+    assert main(["plan", "brick_layering", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["length"] == 4 and data["meta"]["problem"]["sha256"]
+    assert main(["plan", "brick_layering", "--json", str(out)]) == 1  # exists: refused
+    assert "pass --force" in capsys.readouterr().err
+    assert main(["plan", "brick_layering", "--json", str(out), "--force"]) == 0

@@ -108,11 +108,192 @@ def test_a_twin_run_writes_its_fidelity_and_an_overview_picture(
             *("--json", str(out), "--png", str(png)),
         ]
     )
-    assert code == 3  # 2 s of simulated time cannot finish
+    assert code == 4  # EXIT_TICK_LIMIT: 2 s of simulated time cannot finish
     text = capsys.readouterr().out
-    assert "world=twin fidelity=twin (perception oracle, grasp physics)" in text
+    assert "world=twin fidelity=twin (perception oracle (noise model noise_model.yaml sha256:" in text
+    assert "grasp physics)" in text
     result = json.loads(out.read_text())
     assert result["world"] == "twin" and result["layout"] == "physical" and result["dt"] == 0.05
     from PIL import Image
 
-    assert Image.open(png).size == (960, 720)
+    width, height = Image.open(png).size  # the 960 x 720 overview, header and panels below
+    assert width == 960 and height > 720
+
+
+# ---------------------------------------------------------------- outputs checked up front
+
+_SMALL = ("--layout", "physical", "--agents", "2", "--quiet")
+
+
+def _fails_fast(args: list[str], capsys: pytest.CaptureFixture[str]) -> str:
+    """Runs ``pgswarm run`` and returns stderr, asserting exit 1, one line, well under 1 s."""
+    import time
+
+    start = time.perf_counter()
+    code = main(["run", "brick_layering", *args])
+    elapsed = time.perf_counter() - start
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert elapsed < 0.5, elapsed  # refused before the scenario is even loaded
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    return err
+
+
+def test_json_naming_a_folder_fails_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = _fails_fast(["--json", str(tmp_path), *_SMALL], capsys)
+    assert "--json: is a folder" in err
+
+
+def test_json_in_an_unwritable_place_fails_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    err = _fails_fast(["--json", "/proc/pgswarm/r.json", *_SMALL], capsys)
+    assert "--json: folder /proc is not writable" in err
+    (tmp_path / "f").write_text("")
+    err = _fails_fast(["--json", str(tmp_path / "f" / "r.json"), *_SMALL], capsys)
+    assert "is not a folder" in err
+
+
+def test_bad_png_fails_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _fails_fast(["--png", str(tmp_path / "final.gif"), *_SMALL], capsys)
+    assert "--png: unknown extension '.gif'; extensions: '.png'" in err
+    err = _fails_fast(["--png", str(tmp_path), *_SMALL], capsys)
+    assert "--png: is a folder" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_existing_result_is_untouched_without_force(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "r.json"
+    out.write_text("precious\n")
+    err = _fails_fast(["--json", str(out), *_SMALL], capsys)
+    assert "file exists; pass --force to replace it" in err
+    assert out.read_text() == "precious\n"
+    assert main(["run", "brick_layering", "--json", str(out), "--force", *_SMALL]) == 0
+    data = json.loads(out.read_text())
+    assert data["completed"] and data["outcome"] == "completed"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]  # no temporary debris
+
+
+def test_result_is_self_describing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from pgswarm import __version__
+
+    out = tmp_path / "r.json"
+    assert main(["run", "brick_layering", "--json", str(out), *_SMALL]) == 0
+    meta = json.loads(out.read_text())["meta"]
+    assert meta["pgswarm"] == __version__ and meta["commit"]
+    assert meta["started_utc"].endswith("Z") and meta["wall_s"] > 0
+    assert meta["scenario"]["path"].endswith("scenarios/brick_layering")
+    assert len(meta["scenario"]["sha256"]) == 64 and isinstance(meta["command"], list)
+
+
+def test_two_readme_examples_get_different_default_names() -> None:
+    from pgswarm.runner import RunOptions, build, default_json_path
+
+    names = {
+        default_json_path(build(RunOptions("brick_layering", agents=32, events=(e,))))
+        for e in ("remove-red@step2+200", "churn:500:4-64")
+    }
+    names.add(default_json_path(build(RunOptions("brick_layering", agents=32, seed=0))))
+    assert len(names) == 3, names
+    assert any("remove-red@step2+200" in p.name for p in names)
+
+
+def test_seed_out_of_range(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    for seed in ("-1", str(2**32)):
+        code = main(["run", "brick_layering", "--seed", seed, "--json", str(tmp_path / "x.json")])
+        assert code == 1
+        err = capsys.readouterr().err
+        assert "--seed" in err and "0..4294967295" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "x.json").exists()
+
+
+def test_event_tick_beyond_max_ticks(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code = main(
+        [
+            *("run", "brick_layering", "--layout", "physical", "--max-ticks", "100"),
+            *("--events", "agents+1@tick500", "--json", str(tmp_path / "x.json")),
+        ]
+    )
+    assert code == 1
+    assert "beyond the run's --max-ticks 100" in capsys.readouterr().err
+
+
+def test_too_many_robots_for_the_field(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    code = main(
+        [
+            *("run", "brick_layering", "--agents", "100000"),
+            *("--json", str(tmp_path / "x.json")),
+        ]
+    )
+    assert code == 1
+    assert "robots do not fit the field of layout 'large'" in capsys.readouterr().err
+
+
+def test_unknown_perception_lists_the_choices(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "brick_layering", "--perception", "xray"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'xray'" in err and "'oracle', 'camera', 'truth'" in err
+
+
+def test_ctrl_c_writes_a_partial_result_and_prints_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pgswarm.flat import FlatWorld
+
+    real_step = FlatWorld.step
+    calls = {"n": 0}
+
+    def step(self: FlatWorld) -> None:
+        calls["n"] += 1
+        if calls["n"] == 30:
+            raise KeyboardInterrupt
+        real_step(self)
+
+    monkeypatch.setattr(FlatWorld, "step", step)
+    out, png = tmp_path / "r.json", tmp_path / "r.png"
+    code = main(["run", "brick_layering", "--json", str(out), "--png", str(png), *_SMALL])
+    assert code == 130
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.strip().splitlines() == [
+        f"pgswarm run: interrupted at tick 30; partial result: {out}"
+    ]
+    data = json.loads(out.read_text())
+    assert data["outcome"] == "interrupted" and not data["completed"] and data["ticks"] == 30
+    assert png.is_file()
+
+
+def test_head_closing_stdout_keeps_the_results_and_exits_quietly(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    out, png = tmp_path / "r.json", tmp_path / "r.png"
+    cmd = (
+        f"{sys.executable} -m pgswarm.cli run brick_layering --layout physical --agents 2 "
+        f"--quiet --json {out} --png {png} | head -c 1"
+    )
+    env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+    done = subprocess.run(
+        ["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True, env=env
+    )
+    assert "Traceback" not in done.stderr and "BrokenPipe" not in done.stderr, done.stderr
+    assert done.returncode == 0, done.stderr
+    assert json.loads(out.read_text())["completed"] and png.is_file()
+
+
+def test_help_shows_the_exit_codes_and_outcomes_and_the_events_once(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    out = capsys.readouterr().out
+    assert out.count("churn:P:LO-HI[:x2]") == 1
+    assert "exit codes:" in out and "130" in out and "replan_storm" in out
+    assert "(default: 100000)" in out  # defaults shown

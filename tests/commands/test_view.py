@@ -33,9 +33,13 @@ def test_view_writes_overview_robot_camera_and_tag_map(tmp_path, capsys) -> None
         ]
     )
     assert args.func(args) == 0
-    overview = np.asarray(Image.open(out))
+    picture = np.asarray(Image.open(out))
     robot = np.asarray(Image.open(out.with_name("twin_r0.png")))
-    assert overview.shape == (240, 320, 3) and robot.shape == (480, 640, 3)
+    # The overview camera's 320 x 240 image sits, centred, under the 62 px header (with the
+    # rows' close-up, the rows panel and the legend below it).
+    assert picture.shape[0] > 240 + 62 and picture.shape[1] >= 320 and robot.shape == (480, 640, 3)
+    left = (picture.shape[1] - 320) // 2
+    overview = picture[62 : 62 + 240, left : left + 320]
     for image in (overview, robot):
         assert image.std() > 10, "a blank image"
     # The overview shows red bricks (the scene's 4 red ones) somewhere: strongly red pixels.

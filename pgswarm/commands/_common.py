@@ -1,0 +1,134 @@
+"""What every subcommand shares: one help formatter (defaults shown), the exit-code epilog,
+and the common arguments (the scenario positional, ``--quiet``, ``--force``, seeds).
+
+Light by construction: the CLI imports this module for ``--help``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from pgswarm.errors import InputError
+from pgswarm.exit_codes import exit_epilog
+
+__all__ = [
+    "SEED_MAX",
+    "HelpFormatter",
+    "add_force",
+    "add_quiet",
+    "add_scenario",
+    "check_seed",
+    "exit_epilog",
+    "load_detector",
+    "quiet_stdout_on_broken_pipe",
+    "silence_stdout",
+]
+
+SEED_MAX = 2**32 - 1
+"""Largest seed every command accepts (seeds are 0..SEED_MAX)."""
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps descriptions and epilogs as written and shows each option's default (unless its
+    help already names it, or there is none to show)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or default == []
+            or not action.option_strings
+        ):
+            return text
+        shown = " ".join(str(v) for v in default) if isinstance(default, tuple) else default
+        return f"{text} (default: {shown})"
+
+
+def add_scenario(parser: argparse.ArgumentParser, optional: str | None = None) -> None:
+    """The scenario positional: a name under scenarios/, a folder, or its scenario.yaml.
+
+    optional: a default that makes it optional (``nargs='?'``).
+    """
+    text = "scenario: a name under scenarios/, a scenario folder, or its scenario.yaml"
+    if optional is None:
+        parser.add_argument("scenario", help=text)
+    else:
+        parser.add_argument("scenario", nargs="?", default=optional, help=f"{text} ({optional})")
+
+
+def add_quiet(parser: argparse.ArgumentParser) -> None:
+    """``--quiet``: no progress bars or progress lines on stderr (results still print)."""
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress bar or progress lines on stderr"
+    )
+
+
+def add_force(parser: argparse.ArgumentParser) -> None:
+    """``--force``: replace existing output files (refused without it)."""
+    parser.add_argument(
+        "--force", action="store_true", help="replace output files that already exist"
+    )
+
+
+def check_seed(value: int, flag: str = "--seed") -> int:
+    """A seed in 0..SEED_MAX, else InputError naming the flag and the range."""
+    if isinstance(value, bool) or not 0 <= value <= SEED_MAX:
+        raise InputError(f"{flag}: must be an integer in 0..{SEED_MAX}, got {value}")
+    return value
+
+
+def silence_stdout() -> None:
+    """Point stdout at /dev/null (after a reader such as ``| head`` went away), so that
+    later prints and the interpreter's final flush raise nothing."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 (lives until exit)
+    finally:
+        os.close(devnull)
+
+
+@contextlib.contextmanager
+def quiet_stdout_on_broken_pipe() -> Iterator[None]:
+    """Run a block of prints; if stdout's reader has gone (BrokenPipeError), stop printing
+    quietly and carry on after the block."""
+    try:
+        yield
+    except BrokenPipeError:
+        silence_stdout()
+
+
+def load_detector(path: str | Path, flag: str = "--weights") -> Any:
+    """:meth:`BrickDetector.load <pgswarm.perception.detector.BrickDetector.load>` with every
+    way a file can fail to be detector weights reported as one InputError naming the flag."""
+    from pgswarm.errors import PgswarmError
+    from pgswarm.results import check_input_size
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{flag}: detector weights not found", p)
+    check_input_size(p, 512 * 1024 * 1024)
+    from pgswarm.perception.detector import BrickDetector
+
+    try:
+        return BrickDetector.load(p)
+    except PgswarmError:
+        raise
+    except Exception as exc:  # torch.load raises many kinds (pickle, zip, key, runtime)
+        first = (str(exc).strip().splitlines() or [""])[0][:160]
+        raise InputError(
+            f"{flag}: not brick detector weights (a .pt file written by 'pgswarm detector "
+            f"train'): {type(exc).__name__}: {first}",
+            p,
+        ) from exc
