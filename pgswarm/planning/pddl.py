@@ -23,7 +23,7 @@ from pgswarm.planning.problem import (
     Predicate,
     Schema,
 )
-from pgswarm.planning.sexpr import SList, Symbol, read_sexprs
+from pgswarm.planning.sexpr import MAX_TEXT_CHARS, SList, Symbol, read_sexprs
 
 __all__ = [
     "SUPPORTED_REQUIREMENTS",
@@ -551,11 +551,29 @@ def parse_problem(text: str, domain: Domain, path: str | Path | None = None) -> 
 def _read(path: str | Path, what: str) -> str:
     p = Path(path)
     try:
-        return p.read_text(encoding="utf-8")
+        size = p.stat().st_size
+        if size > 4 * MAX_TEXT_CHARS:  # UTF-8 takes at most 4 bytes a character
+            raise PddlError(
+                f"{what} file too large: {size:,} bytes; the PDDL reader's limit is "
+                f"{MAX_TEXT_CHARS:,} characters",
+                p,
+                1,
+            )
+        data = p.read_bytes()
     except FileNotFoundError:
         raise PddlError(f"{what} file not found", p) from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except OSError as exc:
         raise PddlError(f"cannot read {what} file: {exc}", p) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise PddlError(
+            f"cannot read {what} file: not UTF-8 text (byte {data[exc.start]:#04x} at offset "
+            f"{exc.start})",
+            p,
+            line,
+        ) from None
 
 
 def load_domain(path: str | Path) -> Domain:

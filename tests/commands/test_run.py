@@ -110,7 +110,9 @@ def test_a_twin_run_writes_its_fidelity_and_an_overview_picture(
     )
     assert code == 4  # EXIT_TICK_LIMIT: 2 s of simulated time cannot finish
     text = capsys.readouterr().out
-    assert "world=twin fidelity=twin (perception oracle (noise model noise_model.yaml sha256:" in text
+    assert (
+        "world=twin fidelity=twin (perception oracle (noise model noise_model.yaml sha256:" in text
+    )
     assert "grasp physics)" in text
     result = json.loads(out.read_text())
     assert result["world"] == "twin" and result["layout"] == "physical" and result["dt"] == 0.05
