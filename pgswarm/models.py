@@ -4,18 +4,30 @@ The models themselves are data: ``models/locobot_px100/locobot_px100.xml`` (the 
 Kobuki base) and ``models/duplo/duplo_2x4.xml`` (a Duplo 2x4 brick); their READMEs give every
 number's source. This module hands them out as :class:`mujoco.MjSpec` objects so that a scene can
 be composed with ``frame.attach_body(spec.body("base"), prefix="r0/")`` and repeats, in Python,
-the few constants that code above the model needs (wheel geometry for twist -> wheel speeds,
-brick size, gripper range). A test checks each constant against the compiled model.
+the physical facts its callers use (wheel geometry for twist -> wheel speeds, brick size, gripper
+range), which are defined once in :mod:`pgswarm.facts`; tests/test_facts.py and tests/test_models.py
+check them against the compiled models.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import mujoco
 
 from pgswarm.errors import ConfigError, choices
+from pgswarm.facts import (
+    ARM_JOINTS,
+    ARM_VELOCITY_LIMIT,
+    BRICK_HALF_SIZE,
+    BRICK_MASS,
+    CAMERA_FOVY,
+    CAMERA_RESOLUTION,
+    GRIPPER_CLOSED,
+    GRIPPER_OPEN,
+    WHEEL_RADIUS,
+    WHEEL_SEPARATION,
+)
 
 __all__ = [
     "ARM_JOINTS",
@@ -48,33 +60,8 @@ ROBOT_SCENE_XML: Path = MODELS_DIR / "locobot_px100" / "scene.xml"
 BRICK_XML: Path = MODELS_DIR / "duplo" / "duplo_2x4.xml"
 BRICK_SCENE_XML: Path = MODELS_DIR / "duplo" / "scene.xml"
 
-WHEEL_RADIUS: float = 0.035
-"""Drive wheel radius [m] (Kobuki)."""
-WHEEL_SEPARATION: float = 0.23
-"""Distance between the drive wheels' contact points [m] (Kobuki, wheels at y = +-0.115)."""
-
-ARM_JOINTS: tuple[str, ...] = ("waist", "shoulder", "elbow", "wrist_angle")
-"""The PX100 arm's joints, base to tip; each has a position actuator of the same name."""
-ARM_VELOCITY_LIMIT: float = math.pi
-"""URDF velocity limit of every arm joint and of pan/tilt [rad/s]. MuJoCo does not enforce
-joint velocity limits: whoever streams position targets rate-limits them to this."""
-
-GRIPPER_OPEN: float = 0.037
-"""``gripper`` actuator target for fully open [m] (left finger position; opening 74 mm)."""
-GRIPPER_CLOSED: float = 0.015
-"""``gripper`` actuator target for fully closed [m] (opening 30 mm)."""
-
-CAMERA_FOVY: float = 42.0
-"""Vertical field of view of the ``camera`` [deg] (RealSense D435 colour stream)."""
-CAMERA_RESOLUTION: tuple[int, int] = (640, 480)
-"""Default (width, height) of the ``camera`` [px]."""
-
 BRICK_COLORS: tuple[str, ...] = ("red", "yellow", "green", "white")
 """Materials defined in the brick model; :func:`brick_spec` picks one."""
-BRICK_HALF_SIZE: tuple[float, float, float] = (0.0159, 0.0318, 0.0096)
-"""Half-sizes of the brick's collision box (x, y, z) [m]: 31.8 x 63.6 x 19.2 mm."""
-BRICK_MASS: float = 0.0123
-"""Mass of one 2x4 brick [kg]."""
 
 
 class ModelError(ConfigError):

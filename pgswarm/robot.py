@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pgswarm.errors import PgswarmError, choices
+from pgswarm.facts import ARM_BASE, ARM_JOINTS, ARM_LIMITS, GRIPPER_OPENING, PAN_TILT_LIMITS
 
 __all__ = [
     "ARM_BASE",
@@ -38,22 +39,6 @@ __all__ = [
     "clamp_pan_tilt",
     "clamp_twist",
 ]
-
-ARM_JOINTS = ("waist", "shoulder", "elbow", "wrist_angle")
-ARM_BASE: tuple[float, float] = (0.111126, 0.0)
-"""(x, y) of the arm's waist axis in the robot frame [m] (locobot_px100 README, arm mount)."""
-# Position limits [rad] (px100.urdf.xacro).
-ARM_LIMITS: dict[str, tuple[float, float]] = {
-    "waist": (-(math.pi - 1e-5), math.pi - 1e-5),
-    "shoulder": (math.radians(-111), math.radians(107)),
-    "elbow": (math.radians(-121), math.radians(92)),
-    "wrist_angle": (math.radians(-100), math.radians(123)),
-}
-PAN_TILT_LIMITS: dict[str, tuple[float, float]] = {
-    "pan": (-math.pi / 2, math.pi / 2),
-    "tilt": (-math.pi / 2, math.radians(75)),
-}
-GRIPPER_OPENING = (0.030, 0.074)  # distance between the fingers [m]
 
 
 @dataclass(frozen=True)

@@ -149,3 +149,23 @@ def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
             if any(n == "mujoco" or n.startswith("mujoco.") for n in names):
                 bad.append(f"{rel}:{node.lineno}")
     assert bad == []
+
+
+@pytest.mark.parametrize("neutral", ["facts.py", "core/geometry.py"])
+def test_neutral_modules_import_only_the_standard_library(neutral: str) -> None:
+    """pgswarm/facts.py and pgswarm/core/geometry.py sit below every layer: no pgswarm import, no
+    third-party one (numpy, mujoco)."""
+    import sys
+
+    tree = ast.parse((PACKAGE / neutral).read_text(encoding="utf-8"))
+    bad = []
+    for node in ast.walk(tree):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module]
+        elif isinstance(node, ast.ImportFrom):
+            names = ["pgswarm (relative)"]
+        bad += [n for n in names if n.split(".")[0] not in sys.stdlib_module_names]
+    assert bad == []

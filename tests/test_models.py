@@ -15,18 +15,20 @@ import numpy as np
 import pytest
 
 from pgswarm import models
-from pgswarm.models import (
+from pgswarm.facts import (  # the facts themselves; tests/test_facts.py checks the rest of them
     ARM_JOINTS,
-    BRICK_COLORS,
     BRICK_HALF_SIZE,
     BRICK_MASS,
-    BRICK_SCENE_XML,
     CAMERA_FOVY,
     GRIPPER_CLOSED,
     GRIPPER_OPEN,
-    ROBOT_SCENE_XML,
     WHEEL_RADIUS,
     WHEEL_SEPARATION,
+)
+from pgswarm.models import (
+    BRICK_COLORS,
+    BRICK_SCENE_XML,
+    ROBOT_SCENE_XML,
     ModelError,
     brick_spec,
     robot_spec,

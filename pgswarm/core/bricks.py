@@ -14,6 +14,8 @@ from typing import Literal, NamedTuple, Protocol, get_args
 
 import numpy as np
 
+from pgswarm.facts import BRICK_SIZE  # re-exported: short side, long side, height [m]
+
 __all__ = [
     "BRICK_SIZE",
     "PERCEPTION_LEVELS",
@@ -29,9 +31,6 @@ PerceptionLevel = Literal["oracle", "camera", "truth"]
 fitted from the camera pipeline (``oracle``), the camera (``camera``), or noise-free ground truth
 for debugging (``truth``)."""
 PERCEPTION_LEVELS: tuple[PerceptionLevel, ...] = get_args(PerceptionLevel)
-
-BRICK_SIZE: tuple[float, float, float] = (0.0318, 0.0636, 0.0192)
-"""Duplo 2x4 collision box: short side, long side, height [m]."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +67,7 @@ class BrickObservation(NamedTuple):
 class PoseSource(Protocol):
     """Where the robot believes it is."""
 
-    perception: str
+    perception: PerceptionLevel
 
     def pose(self) -> tuple[float, float, float]:
         """Pose estimate (x [m], y [m], heading [rad]) in the arena frame."""
@@ -85,7 +84,7 @@ class BrickSource(Protocol):
     fits); oracle sources implement both as no-ops.
     """
 
-    perception: str
+    perception: PerceptionLevel
 
     def observe(self) -> list[BrickObservation]:
         """Bricks the perception reports now (RobotSkills applies range and field of view)."""

@@ -37,15 +37,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pgswarm.core.events import Delivery, SkillEvent, SkillEventKind, delivery_of
+from pgswarm.core.geometry import wrap
 from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, PgswarmError, choices
+from pgswarm.facts import BASE_RADIUS as LOCOBOT_RADIUS  # re-exported: base radius [m]
 from pgswarm.scenario import BRICK_COLORS, Layout, Region
 
 __all__ = ["LOCOBOT_RADIUS", "FlatConfig", "FlatRobot", "FlatWorld", "WorldError"]
 
-LOCOBOT_RADIUS = 0.178
-"""Base radius of a LoCoBot PX100 [m]."""
 
 _HALT, _DRIVE, _WANDER = 0, 1, 2
 _NO_ACT, _PICK, _PLACE, _PUT = 0, 1, 2, 3
@@ -81,6 +81,13 @@ class FlatConfig:
     pick_ticks: int = 5
     place_ticks: int = 3
     p_pick_fail: float = 0.0
+    waypoint_tolerance: float = 0.15
+    """A wandering robot whose centre is within this of its waypoint has reached it [m]."""
+    stuck_fraction: float = 0.3
+    """A driving robot that moves less than this fraction of its commanded step in a tick makes
+    little progress (``_STUCK_TICKS`` such ticks start a detour) [1]."""
+    put_gap: float = 0.05
+    """A brick put down (not in a slot) lands this far ahead of the robot's disc [m]."""
 
 
 @dataclass
@@ -400,7 +407,9 @@ class FlatWorld:
         if wandering.any():
             w = rows[wandering]
             a.wp_age[w] += 1
-            reached = np.sum((a.waypoint[w] - a.pos[w]) ** 2, axis=1) < 0.15**2
+            reached = (
+                np.sum((a.waypoint[w] - a.pos[w]) ** 2, axis=1) < self.config.waypoint_tolerance**2
+            )
             renew = (a.wp_region[w] != a.region[w]) | reached | (a.wp_age[w] > _WANDER_PATIENCE)
             if renew.any():
                 wr = w[renew]
@@ -455,7 +464,9 @@ class FlatWorld:
         if pi_.size:
             new = self._separate(p, new, pi_, pj_)
         moved = np.hypot(new[:, 0] - p[:, 0], new[:, 1] - p[:, 1])
-        stuck = np.where(moving & (moved < 0.3 * speed * cfg.dt), a.stuck[rows] + 1, 0)
+        stuck = np.where(
+            moving & (moved < cfg.stuck_fraction * speed * cfg.dt), a.stuck[rows] + 1, 0
+        )
         start = (stuck > _STUCK_TICKS) & (a.detour[rows] == 0)
         if start.any():
             sign = np.where(self.rng.random(int(start.sum())) < 0.5, -1, 1)
@@ -465,11 +476,11 @@ class FlatWorld:
         # Heading follows the direction of travel, turning at most max_turn_rate.
         h = a.heading[rows]
         want = np.arctan2(new[:, 1] - p[:, 1], new[:, 0] - p[:, 0])
-        err = (want - h + np.pi) % (2 * np.pi) - np.pi
+        err = wrap(want - h)
         max_turn = cfg.max_turn_rate * cfg.dt
         h = h + np.where(moved > 1e-6, np.clip(err, -max_turn, max_turn), 0.0)
         a.pos[rows] = new
-        a.heading[rows] = (h + np.pi) % (2 * np.pi) - np.pi
+        a.heading[rows] = wrap(h)
         a.mode[rows] = _HALT
         self._vis_tables.clear()
         self._pos_list = a.pos.tolist()
@@ -750,7 +761,7 @@ class FlatWorld:
             return Status.FAILURE
         x, y = self._pos_list[row]
         h = self._heading_list[row]
-        ahead = self.config.radius + 0.05
+        ahead = self.config.radius + self.config.put_gap
         xy = np.clip(
             [x + ahead * math.cos(h), y + ahead * math.sin(h)],
             -np.asarray(self.layout.arena) / 2,

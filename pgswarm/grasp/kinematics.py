@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from pgswarm.errors import PgswarmError
-from pgswarm.robot import ARM_BASE, ARM_JOINTS, ARM_LIMITS
+from pgswarm.facts import ARM_BASE, ARM_JOINTS, ARM_LIMITS
 
 __all__ = [
     "ARM_BASE",

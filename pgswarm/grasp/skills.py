@@ -35,9 +35,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from pgswarm.core.bricks import BRICK_SIZE, BrickEstimate
+from pgswarm.core.geometry import compose, half_wrap, wrap
 from pgswarm.core.status import Status
+from pgswarm.facts import ARM_JOINTS, BASE_RADIUS, BRICK_HALF_DIAGONAL, GRIPPER_OPENING
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics, IKError
-from pgswarm.robot import ARM_JOINTS, GRIPPER_OPENING, Robot
+from pgswarm.robot import Robot
 
 __all__ = [
     "BRICK_SIZE",
@@ -107,7 +109,7 @@ def grasp_width(estimate: BrickEstimate) -> float:
     """Width of the brick across the fingers [m] for the grasp the pick will use (31.8 mm when
     its long axis is within 45 deg of the waist-to-brick line, else 63.6 mm)."""
     radial = math.atan2(estimate.y - ARM_BASE[1], estimate.x - ARM_BASE[0])
-    rel = (estimate.yaw - radial + math.pi / 2) % math.pi - math.pi / 2
+    rel = half_wrap(estimate.yaw - radial)
     return BRICK_SIZE[0] if abs(rel) <= math.pi / 4 else BRICK_SIZE[1]
 
 
@@ -422,7 +424,8 @@ class Approach(ArmSkill):
     Args:
         estimate: brick pose estimate in the robot frame (None: fails as ``missed``).
         obstacles: (x, y) [m] of the other bricks seen, in the robot frame (None: none).
-        footprint: base radius [m] (Kobuki bumper 0.178) plus a brick's half diagonal;
+        footprint: base radius [m] (:data:`~pgswarm.facts.BASE_RADIUS`) plus a brick's half
+        diagonal (:data:`~pgswarm.facts.BRICK_HALF_DIAGONAL`);
         clearance: least gap kept between the footprint and an obstacle [m]; rounds: most
         drive-and-re-estimate rounds (odometry drifts, so a second round corrects the first).
         reach: brick distance from the waist axis to drive to [m]; max_skew: largest grasp skew
@@ -445,7 +448,7 @@ class Approach(ArmSkill):
         position_tolerance: float = 0.004,
         heading_tolerance: float = math.radians(1.0),
         obstacles: Callable[[], Sequence[tuple[float, float]]] | None = None,
-        footprint: float = 0.178 + 0.0356,
+        footprint: float = BASE_RADIUS + BRICK_HALF_DIAGONAL,
         clearance: float = 0.012,
         rounds: int = 2,
     ):
@@ -482,7 +485,7 @@ class Approach(ArmSkill):
             return None
         # Square headings first; failing those, any heading toward the brick that brings it
         # into reach (a skewed grasp beats none).
-        square = [_wrap(est.yaw + k * math.pi / 2) for k in range(4)]
+        square = [wrap(est.yaw + k * math.pi / 2) for k in range(4)]
         for headings, penalty in ((square, 0.0), ([math.atan2(est.y, est.x)], 1.0)):
             best: tuple[float, tuple[float, float, float]] | None = None
             for heading in headings:
@@ -497,7 +500,7 @@ class Approach(ArmSkill):
                         for p in obstacles
                     ):
                         continue
-                    cost = abs(_wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy) + penalty
+                    cost = abs(wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy) + penalty
                     if best is None or cost < best[0]:
                         best = (cost, (gx, gy, heading))
             if best is not None:
@@ -533,7 +536,7 @@ class Approach(ArmSkill):
         on wheel odometry. goal: (x, y [m], heading [rad]) in the current robot frame."""
         yield from self._move_joints(self._carry_q())
         odom = self.robot.odometry().pose
-        gx, gy, gh = _compose(odom, goal)
+        gx, gy, gh = compose(odom, goal)
         t = 0.0
         limit = 20.0
         # 1. Turn toward the goal point (or away from it, to reverse), 2. drive, 3. turn.
@@ -547,9 +550,9 @@ class Approach(ArmSkill):
                 if phase == 3 or dist < self.position_tolerance:
                     if phase == 2:
                         break
-                    err = _wrap(gh - h) if phase == 3 or dist < 0.02 else 0.0
+                    err = wrap(gh - h) if phase == 3 or dist < 0.02 else 0.0
                 else:
-                    err = _wrap(math.atan2(sign * dy, sign * dx) - h)
+                    err = wrap(math.atan2(sign * dy, sign * dx) - h)
                 if phase in (1, 3):
                     if phase == 1 and dist < 0.02:
                         break
@@ -581,19 +584,6 @@ def _segment_distance(
     length2 = dx * dx + dy * dy
     t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / length2))
     return math.hypot(p[0] - ax - t * dx, p[1] - ay - t * dy)
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
-
-
-def _compose(
-    pose: tuple[float, float, float], rel: tuple[float, float, float]
-) -> tuple[float, float, float]:
-    """pose (x, y, yaw) composed with a pose rel expressed in pose's frame."""
-    x, y, h = pose
-    c, s = math.cos(h), math.sin(h)
-    return (x + c * rel[0] - s * rel[1], y + s * rel[0] + c * rel[1], _wrap(h + rel[2]))
 
 
 class Ready(ArmSkill):

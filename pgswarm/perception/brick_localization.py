@@ -14,13 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pgswarm.facts import BRICK_HALF_SIZE, BRICK_REST_Z
 from pgswarm.perception.camera import CameraIntrinsics
 
 __all__ = ["BRICK_HALF_DEPTH", "BRICK_HALF_HEIGHT", "BrickFix", "brick_position"]
 
-BRICK_HALF_HEIGHT = 0.0096  # [m], Duplo 2x4 body
+BRICK_HALF_HEIGHT = BRICK_REST_Z  # [m], Duplo 2x4 body (pgswarm.facts)
 # Visible face to centre: between the half width (15.9 mm) and half length (31.8 mm) [m].
-BRICK_HALF_DEPTH = (0.0159 + 0.0318) / 2
+BRICK_HALF_DEPTH = (BRICK_HALF_SIZE[0] + BRICK_HALF_SIZE[1]) / 2
 
 
 @dataclass(frozen=True)

@@ -30,20 +30,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from pgswarm.core.bricks import BrickEstimate, BrickObservation
+from pgswarm.core.geometry import half_wrap
 from pgswarm.perception.camera_config import CameraPerceptionConfig
 from pgswarm.perception.pipeline import FrameBrick, camera_pose_in_world, intrinsics_of
 from pgswarm.robot import CameraFrame
 from pgswarm.scenario import BRICK_COLORS
 
-__all__ = ["BrickTrack", "BrickTracker", "half_wrap"]
+__all__ = ["BrickTrack", "BrickTracker"]
 
 _PINNED_RADIUS = 0.06  # [m] a pinned track joins detections this far off (its fixes place it)
-
-
-def half_wrap(angle: float) -> float:
-    """Angle modulo pi into (-pi/2, pi/2] [rad] (a long axis has no direction)."""
-    a = (angle + math.pi / 2) % math.pi - math.pi / 2
-    return math.pi / 2 if a == -math.pi / 2 else a
 
 
 @dataclass

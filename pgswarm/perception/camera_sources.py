@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from pgswarm.core.bricks import BrickEstimate, BrickObservation
+from pgswarm.core.bricks import BrickEstimate, BrickObservation, PerceptionLevel
 from pgswarm.perception.brick_tracker import BrickTrack, BrickTracker
 from pgswarm.perception.camera_config import CameraPerceptionConfig
 from pgswarm.perception.detector.boxes import Detection
@@ -316,7 +316,7 @@ class CameraPose:
     """Camera pose source: the pose filter of a :class:`CameraPerception` (wheel odometry +
     AprilTag fixes)."""
 
-    perception = "camera"
+    perception: PerceptionLevel = "camera"
 
     def __init__(self, perception: CameraPerception):
         self.camera = perception
@@ -329,7 +329,7 @@ class CameraPose:
 class CameraBricks:
     """Camera brick source: the brick tracks and grasp sessions of a :class:`CameraPerception`."""
 
-    perception = "camera"
+    perception: PerceptionLevel = "camera"
 
     def __init__(self, perception: CameraPerception):
         self.camera = perception

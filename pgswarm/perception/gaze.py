@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from pgswarm.core.geometry import wrap
 from pgswarm.perception.brick_localization import BRICK_HALF_HEIGHT
 from pgswarm.perception.camera_config import CameraPerceptionConfig
 from pgswarm.perception.extrinsics import camera_in_robot
@@ -94,7 +95,7 @@ class Gaze:
         cfg = self.config
         d = self._slots[:, :2] - pose[:2]
         dist = np.hypot(d[:, 0], d[:, 1])
-        bearing = np.abs((np.arctan2(d[:, 1], d[:, 0]) - pose[2] + np.pi) % (2 * np.pi) - np.pi)
+        bearing = np.abs(wrap(np.arctan2(d[:, 1], d[:, 0]) - pose[2]))
         ahead = (dist >= cfg.row_range[0]) & (dist <= cfg.row_range[1])
         ahead &= bearing <= cfg.row_bearing
         if not np.any(ahead):
@@ -112,7 +113,7 @@ class Gaze:
         for tag in self._tags:
             dx, dy = tag[0] - pose[0], tag[1] - pose[1]
             dist = math.hypot(dx, dy)
-            bearing = _wrap(math.atan2(dy, dx) - pose[2])
+            bearing = wrap(math.atan2(dy, dx) - pose[2])
             near = dist <= self.config.glance_range and abs(bearing) < 1.45
             if near and (best is None or dist < best[0]):
                 best = (dist, bearing, float(tag[2]))
@@ -122,7 +123,3 @@ class Gaze:
         _, cam = camera_in_robot(bearing, 0.0)
         tilt = math.atan2(float(cam[2]) - height, max(dist - math.hypot(cam[0], cam[1]), 0.1))
         return bearing, float(np.clip(tilt, 0.05, 0.6))
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi

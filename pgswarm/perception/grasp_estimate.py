@@ -45,6 +45,7 @@ import cv2
 import numpy as np
 
 from pgswarm.core.bricks import BRICK_SIZE, BrickEstimate
+from pgswarm.core.geometry import half_wrap, to_local, to_world
 from pgswarm.errors import ConfigError, choices
 from pgswarm.perception.brick_localization import brick_position
 from pgswarm.perception.camera import CameraIntrinsics
@@ -225,7 +226,7 @@ class CameraBrickEstimator:
         if self._world is None:
             return None
         x, y = _from_odom(self._odom(), (float(self._world[0]), float(self._world[1])))
-        yaw = _half_wrap(float(self._world[3]) - self._odom()[2])
+        yaw = half_wrap(float(self._world[3]) - self._odom()[2])
         return BrickEstimate(x, y, float(self._world[2]), yaw)
 
     def obstacles(self) -> list[tuple[float, float]]:
@@ -411,18 +412,9 @@ class CameraBrickEstimator:
 
 def _to_odom(pose: tuple[float, float, float], p: tuple[float, float]) -> np.ndarray:
     """Robot-frame point p at odometry pose ``pose`` -> odometry frame (2,) [m]."""
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    return np.array([pose[0] + c * p[0] - s * p[1], pose[1] + s * p[0] + c * p[1]])
+    return np.array(to_world(pose, p))
 
 
 def _from_odom(pose: tuple[float, float, float], p: tuple[float, float]) -> tuple[float, float]:
     """Odometry-frame point p -> robot frame at odometry pose ``pose`` [m]."""
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    dx, dy = p[0] - pose[0], p[1] - pose[1]
-    return (c * dx + s * dy, -s * dx + c * dy)
-
-
-def _half_wrap(angle: float) -> float:
-    """Angle modulo pi into (-pi/2, pi/2] [rad] (a long axis has no direction)."""
-    a = (angle + math.pi / 2) % math.pi - math.pi / 2
-    return math.pi / 2 if a == -math.pi / 2 else a
+    return to_local(pose, p)

@@ -21,11 +21,10 @@ is never ended (a caller that forgot) ends ``session_idle`` [s] after its begin 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from pgswarm.core.bricks import BrickEstimate
+from pgswarm.core.geometry import to_world, wrap
 from pgswarm.perception.brick_tracker import BrickTrack
 from pgswarm.perception.camera_config import CameraPerceptionConfig
 from pgswarm.perception.detector.protocol import BoxDetector
@@ -105,9 +104,8 @@ class GraspSession:
         if local is None:
             return None
         x, y, yaw = (float(v) for v in pose)
-        c, s = math.cos(yaw), math.sin(yaw)
-        xyz = np.array([x + c * local.x - s * local.y, y + s * local.x + c * local.y, local.z])
-        return xyz, _wrap(local.yaw + yaw)
+        xyz = np.array([*to_world((x, y, yaw), (local.x, local.y)), local.z])
+        return xyz, wrap(local.yaw + yaw)
 
     def estimate(self) -> BrickEstimate | None:
         """The estimator's robot-frame pose of the brick, or None before its first fix."""
@@ -119,7 +117,3 @@ class GraspSession:
         pos = self.robot.joint_states().position
         gap = float(pos["left_finger"] - pos["right_finger"])
         return self.config.empty_gap <= gap < self.config.open_gap
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi

@@ -15,14 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pgswarm.core.geometry import wrap
+
 __all__ = ["LocalizationConfig", "PoseFilter", "relative_motion"]
 
 # chi-square, 3 degrees of freedom, 99.9 %.
 CHI2_3DOF_999 = 16.27
-
-
-def _wrap(a: float) -> float:
-    return float((a + np.pi) % (2 * np.pi) - np.pi)
 
 
 def _compose(pose: np.ndarray, motion: np.ndarray) -> np.ndarray:
@@ -32,7 +30,7 @@ def _compose(pose: np.ndarray, motion: np.ndarray) -> np.ndarray:
         [
             pose[0] + c * motion[0] - s * motion[1],
             pose[1] + s * motion[0] + c * motion[1],
-            _wrap(pose[2] + motion[2]),
+            wrap(pose[2] + motion[2]),
         ]
     )
 
@@ -41,7 +39,7 @@ def relative_motion(previous: np.ndarray, current: np.ndarray) -> np.ndarray:
     """Body-frame increment between two odometry poses (x, y, yaw) -> (dx, dy, dyaw)."""
     dx, dy = current[0] - previous[0], current[1] - previous[1]
     c, s = np.cos(previous[2]), np.sin(previous[2])
-    return np.array([c * dx + s * dy, -s * dx + c * dy, _wrap(current[2] - previous[2])])
+    return np.array([c * dx + s * dy, -s * dx + c * dy, wrap(current[2] - previous[2])])
 
 
 @dataclass(frozen=True)
@@ -115,7 +113,7 @@ class PoseFilter:
         )
         r = np.diag(s_fix**2)
         innovation = z - self.mean
-        innovation[2] = _wrap(innovation[2])
+        innovation[2] = wrap(innovation[2])
         s = self.cov + r
         d2 = float(innovation @ np.linalg.solve(s, innovation))
         if d2 > cfg.gate:
@@ -125,7 +123,7 @@ class PoseFilter:
             return False
         gain = self.cov @ np.linalg.inv(s)
         self.mean = self.mean + gain @ innovation
-        self.mean[2] = _wrap(self.mean[2])
+        self.mean[2] = wrap(self.mean[2])
         i_kh = np.eye(3) - gain
         self.cov = i_kh @ self.cov @ i_kh.T + gain @ r @ gain.T  # Joseph form
         self.accepted += 1

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from pgswarm.core.geometry import wrap
 from pgswarm.errors import ConfigError
 from pgswarm.perception.camera import CameraIntrinsics
 from pgswarm.perception.pipeline import FrameBrick, PerceptionTick, camera_pose_in_world
@@ -325,7 +326,7 @@ class OraclePerception:
             )
         self._stamp = stamp
         out = np.asarray(true_pose, dtype=float) + self._error
-        out[2] = (out[2] + math.pi) % (2 * math.pi) - math.pi
+        out[2] = wrap(out[2])
         return out
 
     def bricks(

@@ -43,11 +43,13 @@ from dataclasses import asdict, dataclass, field, replace
 import mujoco
 import numpy as np
 
+from pgswarm.core.bricks import PerceptionLevel
+from pgswarm.core.geometry import half_wrap, to_world
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
+from pgswarm.facts import BASE_RADIUS, BRICK_REST_Z
 from pgswarm.grasp.kinematics import ARM_BASE, ArmKinematics
 from pgswarm.grasp.skills import (
-    BRICK_SIZE,
     Approach,
     ArmSkill,
     BrickEstimate,
@@ -93,8 +95,6 @@ CRITERIA: tuple[str, ...] = (
     "no neighbouring brick moved more than 10 mm",
 )
 
-_REST_Z = BRICK_SIZE[2] / 2  # brick centre height resting on the floor [m]
-_ROBOT_RADIUS = 0.178  # Kobuki collision cylinder [m]
 _PARK = (-0.9, 0.45)  # where unused bricks wait, far from the robot (world) [m]
 
 
@@ -162,7 +162,9 @@ def wilson_interval(successes: int, n: int, z: float = 1.959964) -> tuple[float,
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == n else min(1.0, centre + half)  # exact at the ends (no rounding)
+    return (low, high)
 
 
 def _in_reach(rng: np.random.Generator, opts: TrialOptions) -> tuple[float, float]:
@@ -170,7 +172,7 @@ def _in_reach(rng: np.random.Generator, opts: TrialOptions) -> tuple[float, floa
         r = rng.uniform(*opts.reach)
         a = rng.uniform(-opts.bearing, opts.bearing)
         x, y = ARM_BASE[0] + r * math.cos(a), ARM_BASE[1] + r * math.sin(a)
-        if math.hypot(x, y) >= _ROBOT_RADIUS + 0.045:
+        if math.hypot(x, y) >= BASE_RADIUS + 0.045:
             return x, y
 
 
@@ -192,7 +194,7 @@ class TrialRunner:
     def __init__(
         self,
         seed: int = 0,
-        perception: str = "oracle",
+        perception: PerceptionLevel = "oracle",
         options: TrialOptions | None = None,
         config: GraspConfig | None = None,
     ):
@@ -240,25 +242,18 @@ class TrialRunner:
 
     # Scene set-up ------------------------------------------------------------------
     def _set_brick(self, name: str, x: float, y: float, yaw: float) -> None:
-        adr = self.scene.brick(name).qpos
-        dof = self.scene.brick(name).dof
-        qpos = self.scene.data.qpos
-        qpos[adr : adr + 3] = (x, y, _REST_Z + 1e-4)
-        qpos[adr + 3 : adr + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-        self.scene.data.qvel[dof : dof + 6] = 0.0
+        self.scene.brick(name)  # raises naming the bricks when unknown
+        self.scene.set_free_pose(name, x, y, yaw, z=BRICK_REST_Z + 1e-4)
 
     def _setup(self, rng: np.random.Generator) -> tuple[str, list[str], BrickEstimate]:
         scene, opts = self.scene, self.options
         scene.reset()
         rx, ry = self._robot_xy
         ryaw = rng.uniform(-math.pi, math.pi)
-        adr = scene.robot("r0").free_qpos
-        scene.data.qpos[adr : adr + 2] = (rx, ry)
-        scene.data.qpos[adr + 3 : adr + 7] = (math.cos(ryaw / 2), 0.0, 0.0, math.sin(ryaw / 2))
-        c, s = math.cos(ryaw), math.sin(ryaw)
+        scene.set_free_pose("r0", rx, ry, ryaw)
 
         def world(x: float, y: float) -> tuple[float, float]:
-            return rx + c * x - s * y, ry + s * x + c * y
+            return to_world((rx, ry, ryaw), (x, y))
 
         names = list(scene.bricks)
         for i, name in enumerate(names):
@@ -278,7 +273,7 @@ class TrialRunner:
                 d = rng.uniform(*opts.neighbour_distance)
                 a = rng.uniform(-math.pi, math.pi)
                 nx, ny = bx + d * math.cos(a), by + d * math.sin(a)
-                ok = math.hypot(nx, ny) >= _ROBOT_RADIUS + 0.045
+                ok = math.hypot(nx, ny) >= BASE_RADIUS + 0.045
                 ok &= all(math.hypot(nx - ox, ny - oy) >= 0.075 for ox, oy in placed)
                 if ok:
                     name = others[int(order[k])]
@@ -351,7 +346,7 @@ class TrialRunner:
         if est is None:
             return None
         now = robot.oracle_brick(target)
-        yaw = abs((est.yaw - now[3] + math.pi / 2) % math.pi - math.pi / 2)
+        yaw = abs(half_wrap(est.yaw - now[3]))
         return (math.hypot(est.x - now[0], est.y - now[1]), yaw)
 
     # One trial ---------------------------------------------------------------------
@@ -449,7 +444,7 @@ class TrialRunner:
                     place_error = float(math.hypot(final[0] - place[0], final[1] - place[1]))
                     conditions["placed"] = (
                         place_error <= opts.place_tolerance
-                        and abs(pose[2] - _REST_Z) <= 0.005
+                        and abs(pose[2] - BRICK_REST_Z) <= 0.005
                         and tilt < math.radians(10)
                     )
                     if not conditions["placed"]:
@@ -522,7 +517,7 @@ class BatchResult:
 
     trials: int
     seed: int
-    perception: str
+    perception: PerceptionLevel
     oracle_noise: tuple[float, float]
     grasp: str
     criteria: list[str]
@@ -553,7 +548,7 @@ class BatchResult:
 def run_batch(
     trials: int,
     seed: int = 0,
-    perception: str = "oracle",
+    perception: PerceptionLevel = "oracle",
     options: TrialOptions | None = None,
     config: GraspConfig | None = None,
     progress: bool = False,

@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from pgswarm.errors import PgswarmError
+from pgswarm.facts import BRICK_REST_Z
 from pgswarm.scenario import BRICK_COLORS, Layout
 from pgswarm.sim.render import Renderer
 from pgswarm.sim.scene import Scene, SceneOptions, build_scene
@@ -78,10 +79,6 @@ def brick_boxes(
                 float(rows.max() + 1),
             )
     return out
-
-
-def _yaw_quat(yaw: float) -> np.ndarray:
-    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
 class _Stage:
@@ -149,8 +146,7 @@ def _draw_view(
             rng.uniform(-math.pi, math.pi),
         ]
     )
-    d.qpos[r0.free_qpos : r0.free_qpos + 3] = [pose[0], pose[1], 0.0]
-    d.qpos[r0.free_qpos + 3 : r0.free_qpos + 7] = _yaw_quat(pose[2])
+    scene.set_free_pose("r0", pose[0], pose[1], pose[2], z=0.0)
     pan, tilt = rng.uniform(*rand.pan), rng.uniform(*rand.tilt)
     d.qpos[r0.joints["pan"]] = pan
     d.qpos[r0.joints["tilt"]] = tilt
@@ -164,7 +160,7 @@ def _draw_view(
     order = rng.permutation(len(stage.brick_names))
     placed: list[np.ndarray] = []
     for rank, k in enumerate(order):
-        b = scene.bricks[stage.brick_names[k]]
+        brick = stage.brick_names[k]
         if rank < n_near:
             for _ in range(20):
                 spread = 0.15 + 0.35 * reach
@@ -174,21 +170,17 @@ def _draw_view(
                 ):
                     break
             placed.append(xy)
-            z = 0.0096
         else:
             xy = np.array([100.0 + 0.1 * k, 100.0])  # parked out of the arena
-            z = 0.0096
-        d.qpos[b.qpos : b.qpos + 3] = [xy[0], xy[1], z]
-        d.qpos[b.qpos + 3 : b.qpos + 7] = _yaw_quat(rng.uniform(-math.pi, math.pi))
+        scene.set_free_pose(brick, xy[0], xy[1], rng.uniform(-math.pi, math.pi), z=BRICK_REST_Z)
     # Other robots: clutter, sometimes in view.
-    for name, r in scene.robots.items():
+    for name in scene.robots:
         if name == "r0":
             continue
         xy = focus + rng.normal(0, 0.6, 2) if rng.random() < 0.5 else rng.uniform(-half, half)
         if np.linalg.norm(xy - pose[:2]) < 0.45:
             xy = pose[:2] - 0.6 * np.array([math.cos(heading), math.sin(heading)])
-        d.qpos[r.free_qpos : r.free_qpos + 3] = [xy[0], xy[1], 0.0]
-        d.qpos[r.free_qpos + 3 : r.free_qpos + 7] = _yaw_quat(rng.uniform(-math.pi, math.pi))
+        scene.set_free_pose(name, xy[0], xy[1], rng.uniform(-math.pi, math.pi), z=0.0)
     mujoco.mj_forward(m, d)
     rgb = stage.renderer.rgb(d, stage.camera)
     geom_ids = stage.renderer.segmentation(d, stage.camera)

@@ -50,7 +50,8 @@ from typing import Any
 
 import numpy as np
 
-from pgswarm.core.bricks import BrickEstimate, BrickObservation
+from pgswarm.core.bricks import BrickEstimate, BrickObservation, PerceptionLevel
+from pgswarm.core.geometry import wrap
 from pgswarm.perception.extrinsics import camera_in_robot
 from pgswarm.perception.oracle import NOISE_MODEL_PATH, NoiseModel, OraclePerception
 from pgswarm.sim.twin_robot import TwinRobot
@@ -92,10 +93,6 @@ def load_noise_model(path: str | Path | None = None) -> tuple[NoiseModel, str]:
     ConfigError naming the file and key when it is invalid."""
     model = NoiseModel.load(path)
     return model, noise_label(path)
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 class BrickFrameNoise:
@@ -174,7 +171,7 @@ def _range(camera: np.ndarray, local: np.ndarray) -> float:
 class TruthPose:
     """TRUTH pose source: the robot's true planar pose (TwinRobot.oracle_pose), no noise."""
 
-    perception = "truth"
+    perception: PerceptionLevel = "truth"
 
     def __init__(self, robot: TwinRobot):
         self.robot = robot
@@ -191,7 +188,7 @@ class TruthBricks:
     handles are indices into ``names`` (the scene's brick names).
     """
 
-    perception = "truth"
+    perception: PerceptionLevel = "truth"
 
     def __init__(self, robot: TwinRobot, names: list[str]):
         self.robot = robot
@@ -241,7 +238,7 @@ class OraclePose:
     model: the noise model (None: the shipped one); seed: this robot's noise seed.
     """
 
-    perception = "oracle"
+    perception: PerceptionLevel = "oracle"
 
     def __init__(
         self,
@@ -264,7 +261,7 @@ class OraclePose:
         est = np.array(self.pose())
         true = np.asarray(self.robot.oracle_pose(), float)
         out = est - true
-        out[2] = _wrap(float(out[2]))
+        out[2] = wrap(float(out[2]))
         return out
 
     def pose(self) -> tuple[float, float, float]:
@@ -283,7 +280,7 @@ class OracleBricks:
     ``names`` (the scene's brick names); cached per tick.
     """
 
-    perception = "oracle"
+    perception: PerceptionLevel = "oracle"
 
     def __init__(
         self,
@@ -346,7 +343,7 @@ class OracleBricks:
                     continue
                 dx, dy = float(rep[0]) - ex, float(rep[1]) - ey
                 local = BrickEstimate(
-                    c * dx + s * dy, -s * dx + c * dy, float(rep[2]), _wrap(float(rep[3]) - eyaw)
+                    c * dx + s * dy, -s * dx + c * dy, float(rep[2]), wrap(float(rep[3]) - eyaw)
                 )
                 out.append(
                     BrickObservation(

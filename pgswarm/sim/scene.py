@@ -181,6 +181,33 @@ class Scene:
         adr = self.brick(brick).qpos
         return self.data.qpos[adr : adr + 7].copy()
 
+    def set_free_pose(
+        self, body: str, x: float, y: float, yaw: float, z: float | None = None
+    ) -> None:
+        """Put robot or brick ``body`` (a name of :attr:`robots` or :attr:`bricks`) at rest:
+        position (x, y [m], and z [m] unless None: z is kept), turned by ``yaw`` [rad] about the
+        world's z axis, every velocity of its free joint zeroed. Call :func:`mujoco.mj_forward`
+        (or step) before reading derived quantities.
+
+        Raises:
+            PgswarmError: if ``body`` is neither a robot nor a brick of the scene.
+        """
+        if body in self.robots:
+            adr, dof = self.robots[body].free_qpos, self.robots[body].free_dof
+        elif body in self.bricks:
+            adr, dof = self.bricks[body].qpos, self.bricks[body].dof
+        else:
+            raise PgswarmError(
+                f"'{body}' is neither a robot nor a brick of the scene; robots: "
+                f"{_span(list(self.robots))}; bricks: {_span(list(self.bricks))}"
+            )
+        qpos = self.data.qpos
+        qpos[adr : adr + 2] = (x, y)
+        if z is not None:
+            qpos[adr + 2] = z
+        qpos[adr + 3 : adr + 7] = _yaw_quat(yaw)
+        self.data.qvel[dof : dof + 6] = 0.0
+
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised since the last reset, by name (``mjWARN_...``), non-zero only."""
         out = {}

@@ -32,17 +32,18 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 
+from pgswarm.core.geometry import to_local, wrap
 from pgswarm.errors import PgswarmError
-from pgswarm.models import (
+from pgswarm.facts import (
+    ARM_JOINTS,
     ARM_VELOCITY_LIMIT,
     GRIPPER_CLOSED,
     GRIPPER_OPEN,
     WHEEL_RADIUS,
     WHEEL_SEPARATION,
-    wheel_speeds,
 )
+from pgswarm.models import wheel_speeds
 from pgswarm.robot import (
-    ARM_JOINTS,
     BASE_LIMITS,
     BaseLimits,
     CameraFrame,
@@ -206,7 +207,7 @@ class TwinRobot(Robot):
         x, y, yaw = self._odom_pose
         mid = yaw + 0.5 * dyaw
         self._odom_pose = np.array(
-            [x + ds * math.cos(mid), y + ds * math.sin(mid), _wrap(yaw + dyaw)]
+            [x + ds * math.cos(mid), y + ds * math.sin(mid), wrap(yaw + dyaw)]
         )
         if elapsed > 0:
             self._odom_twist = (ds / elapsed, dyaw / elapsed)
@@ -288,7 +289,7 @@ class TwinRobot(Robot):
             geoms = (int(c.geom1), int(c.geom2))
             if self._bumper_geom not in geoms or self._floor_geom in geoms:
                 continue
-            bearing = _wrap(math.atan2(c.pos[1] - y, c.pos[0] - x) - yaw)
+            bearing = wrap(math.atan2(c.pos[1] - y, c.pos[0] - x) - yaw)
             if abs(bearing) > math.pi / 2:
                 continue
             pressed[
@@ -301,17 +302,12 @@ class TwinRobot(Robot):
         centre and the yaw of its long (y) axis [rad]. Not available on a real robot."""
         x, y, yaw = self.oracle_pose()
         pose = self.scene.brick_pose(brick)
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = pose[0] - x, pose[1] - y
         mat = np.zeros(9)
         mujoco.mju_quat2Mat(mat, pose[3:7])
         axis = mat.reshape(3, 3)[:, 1]
         brick_yaw = math.atan2(axis[1], axis[0]) - yaw
-        return np.array([c * dx + s * dy, -s * dx + c * dy, pose[2], _wrap(brick_yaw)])
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
+        local = to_local((x, y, yaw), (pose[0], pose[1]))
+        return np.array([*local, pose[2], wrap(brick_yaw)])
 
 
 def step_robots(scene: Scene, robots: Sequence[TwinRobot], dt: float) -> None:

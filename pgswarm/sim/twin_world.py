@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -44,10 +45,12 @@ import numpy as np
 from pgswarm.core.bricks import (
     PERCEPTION_LEVELS,
     BrickSource,
+    PerceptionLevel,
     PoseSource,
 )
 from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
+from pgswarm.facts import BRICK_REST_Z
 from pgswarm.grasp import ArmKinematics, GraspConfig
 from pgswarm.scenario import BRICK_COLORS, Layout
 from pgswarm.sim.oracle_sources import (
@@ -67,7 +70,39 @@ from pgswarm.skills import (
     SkillsConfig,
 )
 
-__all__ = ["OracleBricks", "OraclePose", "TruthBricks", "TruthPose", "TwinWorld", "TwinWorldError"]
+__all__ = [
+    "OracleBricks",
+    "OraclePose",
+    "TruthBricks",
+    "TruthPose",
+    "TwinWorld",
+    "TwinWorldConfig",
+    "TwinWorldError",
+]
+
+
+@dataclass(frozen=True)
+class TwinWorldConfig:
+    """Tolerances of the twin world's own sensor and of its scripted brick moves."""
+
+    rest_z_max: float = 0.03
+    """A brick whose centre is at most this high [m] rests on the floor (counts in an area);
+    higher, it is held or stacked."""
+    area_margin: float = 0.002
+    """An area's rectangle is grown by this [m] on every side when deciding which area holds a
+    brick's centre."""
+    held_range: float = 0.1
+    """A brick off the floor within this distance [m] of a robot's ``ee_gripper`` site is the
+    one it holds."""
+    spot_clearance: float = 0.3
+    """Least distance [m] from a random field spot (a moved brick) to every robot."""
+    spot_edge: float = 0.05
+    """Random field spots keep this far in from the field's edges [m]."""
+    spot_draws: int = 100
+    """Draws of a random field spot before the last one is taken as it is."""
+    drop_lift: float = 1e-4
+    """A brick put on the floor starts this far [m] above resting (it settles without
+    penetrating the floor)."""
 
 
 class TwinWorldError(PgswarmError):
@@ -89,6 +124,7 @@ class TwinWorld:
         drive, skills, grasp: numbers of the base skills, RobotSkills and the arm skills.
         noise_model: the oracle's noise model file (None: the shipped
             pgswarm/perception/noise_model.yaml); used by perception 'oracle' only.
+        config: tolerances of the world's sensor and brick moves (None: the defaults).
     """
 
     def __init__(
@@ -97,7 +133,7 @@ class TwinWorld:
         robots: int | None = None,
         bricks: Mapping[str, int] | None = None,
         seed: int = 0,
-        perception: str = "oracle",
+        perception: PerceptionLevel = "oracle",
         control_period: float = 0.05,
         radio_range: float = 3.0,
         options: SceneOptions | None = None,
@@ -105,6 +141,7 @@ class TwinWorld:
         skills: SkillsConfig | None = None,
         grasp: GraspConfig | None = None,
         noise_model: str | Path | None = None,
+        config: TwinWorldConfig | None = None,
     ):
         if perception not in PERCEPTION_LEVELS:
             raise ConfigError(
@@ -118,6 +155,7 @@ class TwinWorld:
             )
         self.layout = layout
         self.seed = seed
+        self.config = config or TwinWorldConfig()
         self.perception = perception
         self.grasp_level = "physics"
         self.radio_range = radio_range
@@ -244,12 +282,7 @@ class TwinWorld:
         if agent_id not in self.robots:
             raise TwinWorldError(f"no robot '{agent_id}'; robots: {choices(list(self.robots))}")
         robot = self.robots[agent_id]
-        index = self.scene.robot(agent_id)
-        qpos, qvel = self.scene.data.qpos, self.scene.data.qvel
-        adr, dof = index.free_qpos, index.free_dof
-        qpos[adr : adr + 2] = (x, y)
-        qpos[adr + 3 : adr + 7] = (math.cos(heading / 2), 0.0, 0.0, math.sin(heading / 2))
-        qvel[dof : dof + 6] = 0.0
+        self.scene.set_free_pose(agent_id, x, y, heading)
         mujoco.mj_forward(self.scene.model, self.scene.data)
         robot.reset()
         self.skills[agent_id].planner.reset()
@@ -259,11 +292,7 @@ class TwinWorld:
         """Put brick ``handle`` at rest on the floor at (x, y) [m], its body turned by ``yaw``
         [rad] (the long side is the body's y axis: yaw 0 lays it along the world's y)."""
         name = self._brick_names[handle]
-        b = self.scene.brick(name)
-        qpos = self.scene.data.qpos
-        qpos[b.qpos : b.qpos + 3] = (x, y, 0.0096 + 1e-4)
-        qpos[b.qpos + 3 : b.qpos + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-        self.scene.data.qvel[b.dof : b.dof + 6] = 0.0
+        self.scene.set_free_pose(name, x, y, yaw, z=BRICK_REST_Z + self.config.drop_lift)
         mujoco.mj_forward(self.scene.model, self.scene.data)
 
     def brick_handles(self, colour: str | None = None) -> list[int]:
@@ -303,16 +332,17 @@ class TwinWorld:
     # ----------------------------------------------------------------- bricks
 
     def area_counts(self) -> dict[tuple[str, str], int]:
-        """The sensor: bricks resting (centre below 3 cm) in each area, {(area, colour): n}.
+        """The sensor: bricks resting (centre at most ``config.rest_z_max``, 3 cm) in each area,
+        {(area, colour): n}.
 
-        A brick counts for the first area (in layout order) whose rectangle, grown by 2 mm,
-        holds its centre.
+        A brick counts for the first area (in layout order) whose rectangle, grown by
+        ``config.area_margin`` (2 mm), holds its centre.
         """
         out = {(a, c): 0 for a in self.layout.area_order for c in BRICK_COLORS}
         for name in self._brick_names:
             pose = self.scene.brick_pose(name)
             area = self._area_of(float(pose[0]), float(pose[1]))
-            if pose[2] <= 0.03 and area is not None:
+            if pose[2] <= self.config.rest_z_max and area is not None:
                 out[(area, self.scene.bricks[name].color)] += 1
         return out
 
@@ -329,7 +359,7 @@ class TwinWorld:
                 continue
             pose = self.scene.brick_pose(name)
             area = self._area_of(float(pose[0]), float(pose[1]))
-            if pose[2] > 0.03 or area is None or area not in names:
+            if pose[2] > self.config.rest_z_max or area is None or area not in names:
                 continue
             xy = self._free_field_spot()
             self.set_brick(handle, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
@@ -337,38 +367,45 @@ class TwinWorld:
         return moved
 
     def _free_field_spot(self, exclude: str | None = None) -> np.ndarray:
-        """(2,) a random point of the field (5 cm in from its edges) at least 0.3 m from every
-        robot in the run but ``exclude`` (the best of 100 draws) [m]."""
+        """(2,) a random point of the field (``config.spot_edge``, 5 cm, in from its edges) more
+        than ``config.spot_clearance`` (0.3 m) from every robot in the run but ``exclude`` (else
+        the last of ``config.spot_draws`` draws) [m]."""
+        cfg = self.config
         field = self.layout.field
         robots = np.array(
             [xy for n, xy in self.positions().items() if n != exclude], float
         ).reshape(-1, 2)
         xy = field.center
-        for _ in range(100):
-            xy = field.low + 0.05 + self._rng.random(2) * (field.high - field.low - 0.1)
-            if robots.size == 0 or np.min(np.hypot(*(robots - xy).T)) > 0.3:
+        for _ in range(cfg.spot_draws):
+            xy = (
+                field.low
+                + cfg.spot_edge
+                + self._rng.random(2) * (field.high - field.low - 2 * cfg.spot_edge)
+            )
+            if robots.size == 0 or np.min(np.hypot(*(robots - xy).T)) > cfg.spot_clearance:
                 break
         return np.asarray(xy, float)
 
     def _held_brick(self, agent_id: str) -> int | None:
         """Handle of the brick off the floor nearest robot ``agent_id``'s gripper, if within
-        10 cm of it (what the robot is holding), else None."""
+        ``config.held_range`` (10 cm) of it (what the robot is holding), else None."""
         site = mujoco.mj_name2id(
             self.scene.model, mujoco.mjtObj.mjOBJ_SITE, f"{agent_id}/ee_gripper"
         )
         tip = self.scene.data.site_xpos[site]
-        best, handle = 0.1, None
+        best, handle = self.config.held_range, None
         for i, name in enumerate(self._brick_names):
             pose = self.scene.brick_pose(name)
             d = float(np.linalg.norm(pose[:3] - tip))
-            if pose[2] > 0.03 and d < best:
+            if pose[2] > self.config.rest_z_max and d < best:
                 best, handle = d, i
         return handle
 
     def _area_of(self, x: float, y: float) -> str | None:
         for area_name in self.layout.area_order:
             a = self.layout.areas[area_name]
-            lo, hi = a.low - 0.002, a.high + 0.002
+            margin = self.config.area_margin
+            lo, hi = a.low - margin, a.high + margin
             if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]:
                 return area_name
         return None

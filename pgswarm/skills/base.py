@@ -30,7 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pgswarm.core.geometry import wrap  # re-exported
 from pgswarm.errors import ConfigError
+from pgswarm.facts import BASE_RADIUS
 from pgswarm.scenario import Region
 
 __all__ = [
@@ -46,16 +48,11 @@ Box = tuple[float, float, float, float]
 """An axis-aligned rectangle the robot's footprint must stay out of: (x_lo, y_lo, x_hi, y_hi) [m]."""
 
 
-def wrap(angle: float) -> float:
-    """Angle wrapped to [-pi, pi) [rad]."""
-    return (angle + math.pi) % (2 * math.pi) - math.pi
-
-
 @dataclass(frozen=True)
 class DriveConfig:
     """Numbers of the base skills.
 
-    radius: footprint radius [m] (Kobuki bumper 0.178); max_linear [m/s], max_angular [rad/s]:
+    radius: footprint radius [m] (:data:`pgswarm.facts.BASE_RADIUS`, the Kobuki bumper); max_linear [m/s], max_angular [rad/s]:
     cruise limits (within pgswarm.robot.BASE_LIMITS); k_heading: heading gain [1/s];
     safety: least gap kept to another footprint or a wall [m]; neighbour_range: gap below which a
     neighbour repels [m]; wall_range: gap below which a wall or box repels [m]; k_repel,
@@ -66,7 +63,7 @@ class DriveConfig:
     max) detour angle off the goal direction [rad].
     """
 
-    radius: float = 0.178
+    radius: float = BASE_RADIUS
     max_linear: float = 0.3
     max_angular: float = 1.5
     k_heading: float = 2.5

@@ -54,6 +54,7 @@ from pgswarm.core.bricks import (
     PoseSource,
 )
 from pgswarm.core.events import SkillEvent, SkillEventKind
+from pgswarm.core.geometry import wrap
 from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
@@ -126,6 +127,31 @@ class SkillsConfig:
     wall_pick: float = 0.1
     carry_angular: float = 0.7
     carry_accel: tuple[float, float] = (0.4, 1.5)
+    pick_reach_margin: float = 0.05
+    """A pick is refused when the brick's estimate is farther than ``reach`` plus this from the
+    robot's centre [m]."""
+    place_reach_margin: float = 0.1
+    """A place is refused when the slot is farther than ``reach`` plus this from the robot's
+    centre [m]."""
+    carry_margin: float = 0.01
+    """Gap kept around a carried brick's far end, beyond the footprint, from walls and
+    neighbours [m]."""
+    area_margin: float = 0.002
+    """An area's rectangle is grown by this [m] on every side when deciding which area holds a
+    point (as the twin world's sensor does)."""
+    obstacle_range: float = 0.6
+    """Bricks seen within this distance of the robot's centre are obstacles for the Approach of
+    a pick [m]."""
+    dock_position_tolerance: float = 0.008
+    """Docking at a slot ends when the base is this near its goal position [m]..."""
+    dock_heading_tolerance: float = math.radians(1.5)
+    """... and this near its goal heading [rad]."""
+    backoff_timeout: float = 6.0
+    """Longest drive of the back-off after a place [s]."""
+    backoff_position_tolerance: float = 0.02
+    """The back-off ends when the base is this near its goal position [m]..."""
+    backoff_heading_tolerance: float = math.radians(10)
+    """... and this near its goal heading [rad]."""
 
 
 class SideApproach(Approach):
@@ -168,8 +194,8 @@ class SideApproach(Approach):
             return None
         best: tuple[float, tuple[float, float, float]] | None = None
         offset = math.pi / 2 if long_side else 0.0
-        square = (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi))
-        skewed = [_wrap(h + d) for h in square for d in _SKEW_STEPS]
+        square = (wrap(est.yaw + offset), wrap(est.yaw + offset + math.pi))
+        skewed = [wrap(h + d) for h in square for d in _SKEW_STEPS]
         # Square headings first; when other bricks block every square pose, a skewed one
         # (grasps up to ~30 deg off square still hold, see pgswarm.grasp.skills).
         for tier, headings in enumerate((square, skewed)):
@@ -188,14 +214,14 @@ class SideApproach(Approach):
                         for p in obstacles
                     ):
                         continue
-                    cost = abs(_wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy)
+                    cost = abs(wrap(heading - bearing)) + 3.0 * math.hypot(gx, gy)
                     if best is None or cost < best[0]:
                         best = (cost, (gx, gy, heading))
             if best is not None:
                 return best[1]
         # Too near to drive straight round the brick: a waypoint farther out on the wanted
         # heading's line first (the next round then drives straight in).
-        for heading in (_wrap(est.yaw + offset), _wrap(est.yaw + offset + math.pi)):
+        for heading in (wrap(est.yaw + offset), wrap(est.yaw + offset + math.pi)):
             back = self.reach + ARM_BASE[0] + 0.25
             wx, wy = est.x - back * math.cos(heading), est.y - back * math.sin(heading)
             path = ((0.0, 0.0), (wx, wy))
@@ -216,10 +242,6 @@ class SideApproach(Approach):
 
 _SKEW_STEPS = tuple(math.radians(d) for d in (-10.0, 10.0, -20.0, 20.0))
 """Heading offsets off square tried when no square approach pose is clear [rad]."""
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 def _segment_distance(
@@ -369,7 +391,11 @@ class RobotSkills:
             est = self.bricks.estimate(handle)
             if self.holding() is not None or est is None:
                 return Status.FAILURE
-            if math.hypot(est.x, est.y) > self.config.reach + 0.05 or est.z > 0.03:
+            cfg = self.config
+            if (
+                math.hypot(est.x, est.y) > cfg.reach + cfg.pick_reach_margin
+                or est.z > cfg.floor_z_max
+            ):
                 return Status.FAILURE
             self._action = _Action(key, lambda: self._pick_program(handle))
         return self._advance()
@@ -392,7 +418,7 @@ class RobotSkills:
                 return Status.FAILURE
             x, y, _ = self.pose()
             sx, sy = slots[slot]
-            if math.hypot(sx - x, sy - y) > self.config.reach + 0.1:
+            if math.hypot(sx - x, sy - y) > self.config.reach + self.config.place_reach_margin:
                 return Status.FAILURE
             if self.slot_states(area)[slot] == SLOT_OCCUPIED:
                 return Status.FAILURE
@@ -507,7 +533,7 @@ class RobotSkills:
         # A carried brick sticks out of the footprint at the height of the walls and of other
         # robots' arms: keep it clear of them, so that the robot can still turn in place
         # wherever it stops and a neighbour does not knock the brick out of the fingers.
-        carried = math.hypot(*self.grasp.carry[:2]) + BRICK_SIZE[1] / 2 + 0.01
+        carried = math.hypot(*self.grasp.carry[:2]) + BRICK_SIZE[1] / 2 + self.config.carry_margin
         margin = max(0.0, carried - self.drive.radius) if self._held is not None else 0.0
         self.planner.wall_margin = margin
         self.planner.neighbour_margin = margin
@@ -519,9 +545,8 @@ class RobotSkills:
     def _area_of(self, x: float, y: float) -> str | None:
         for name in self.layout.area_order:
             a = self.layout.areas[name]
-            if a.low[0] - 0.002 <= x <= a.high[0] + 0.002 and a.low[1] - 0.002 <= y <= (
-                a.high[1] + 0.002
-            ):
+            m = self.config.area_margin
+            if a.low[0] - m <= x <= a.high[0] + m and a.low[1] - m <= y <= a.high[1] + m:
                 return name
         return None
 
@@ -602,7 +627,7 @@ class RobotSkills:
         def obstacles() -> list[tuple[float, float]]:
             out = []
             for ob in self.bricks.observe():
-                near = math.hypot(ob.local.x, ob.local.y) < 0.6
+                near = math.hypot(ob.local.x, ob.local.y) < self.config.obstacle_range
                 if ob.handle != handle and ob.z <= self.config.floor_z_max and near:
                     out.append((ob.local.x, ob.local.y))
             return out
@@ -724,7 +749,10 @@ class RobotSkills:
         t = 0.0
         while True:
             pose = self.pose()
-            v, w, arrived = go_to_pose(pose, goal, 0.008, math.radians(1.5))
+            cfg = self.config
+            v, w, arrived = go_to_pose(
+                pose, goal, cfg.dock_position_tolerance, cfg.dock_heading_tolerance
+            )
             if arrived:
                 self._twist(0.0, 0.0)
                 return True
@@ -753,8 +781,11 @@ class RobotSkills:
         d = self.config.backoff
         goal = (x - d * math.cos(h), y - d * math.sin(h), h)
         t = 0.0
-        while t < 6.0:
-            v, w, arrived = go_to_pose(self.pose(), goal, 0.02, math.radians(10))
+        cfg = self.config
+        while t < cfg.backoff_timeout:
+            v, w, arrived = go_to_pose(
+                self.pose(), goal, cfg.backoff_position_tolerance, cfg.backoff_heading_tolerance
+            )
             if arrived:
                 break
             self._twist(v, w)

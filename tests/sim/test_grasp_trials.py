@@ -16,9 +16,10 @@ def test_wilson_interval_closed_forms() -> None:
     # All successes: lower bound n / (n + z^2); none: upper bound z^2 / (n + z^2).
     low, high = wilson_interval(10, 10)
     assert low == pytest.approx(10 / (10 + Z * Z))
-    assert high == pytest.approx(1.0)
+    assert high == 1.0  # exactly: a rate of 1 must lie inside its interval
+    assert wilson_interval(200, 200)[1] == 1.0
     low, high = wilson_interval(0, 10)
-    assert low == pytest.approx(0.0)
+    assert low == 0.0
     assert high == pytest.approx(Z * Z / (10 + Z * Z))
     # Symmetric in successes and failures, and it narrows with n.
     a = wilson_interval(37, 50)
