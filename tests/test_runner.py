@@ -441,3 +441,18 @@ def test_churn_reaches_the_world_goal_over_20_seeds(churn: str) -> None:
     for seed in range(20):
         result = run(RunOptions("brick_layering", agents=8, seed=seed, events=(churn,)))
         assert result.outcome == "completed", (seed, result.outcome, result.area_counts)
+
+
+def test_a_replanning_storm_ends_the_run_instead_of_looping() -> None:
+    """Agents that replan every tick while no brick moves (as a scenario whose plan can never
+    start would make them) end the run as replan_storm within a few storm windows."""
+    built = build(RunOptions("brick_layering", layout="physical", agents=2, seed=0))
+    for agent in built.swarm.agents.values():
+
+        def stuck(port, now, _agent=agent):  # type: ignore[no-untyped-def]
+            _agent.replans += 1  # replans, never acts
+
+        agent.tick = stuck  # type: ignore[method-assign]
+    outcome, ticks = loop(built)
+    assert outcome == "replan_storm" and ticks <= 200
+    assert summarise(built, outcome, ticks).outcome == "replan_storm"

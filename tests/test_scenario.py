@@ -270,3 +270,14 @@ def test_broken_variants_each_fail_at_load_naming_the_key(tmp_path: Path) -> Non
         assert info.value.key == key, (path, value, str(info.value))
         message = str(info.value)
         assert len(message.splitlines()) == 1 and "scenario.yaml" in message, message
+
+
+def test_a_name_a_folder_and_its_scenario_yaml_name_the_same_scenario(tmp_path: Path) -> None:
+    """The three forms of the CLI's SCENARIO positional, as Paths and as strings."""
+    by_name = load_scenario("brick_layering")
+    folder = _copy(tmp_path)
+    for form in (folder, folder / "scenario.yaml", str(folder), str(folder / "scenario.yaml")):
+        scenario = load_scenario(form)
+        assert scenario.directory == folder, form
+        assert scenario.name == by_name.name and set(scenario.layouts) == set(by_name.layouts)
+    assert load_scenario(str(by_name.directory / "scenario.yaml")).directory == by_name.directory

@@ -10,7 +10,7 @@ import argparse
 import contextlib
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,10 +23,12 @@ __all__ = [
     "add_force",
     "add_quiet",
     "add_scenario",
+    "check_out_dir",
     "check_seed",
     "exit_epilog",
     "load_detector",
     "quiet_stdout_on_broken_pipe",
+    "scenario_of",
     "silence_stdout",
 ]
 
@@ -54,16 +56,67 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return f"{text} (default: {shown})"
 
 
-def add_scenario(parser: argparse.ArgumentParser, optional: str | None = None) -> None:
+def add_scenario(
+    parser: argparse.ArgumentParser, optional: str | None = None, alias: bool = False
+) -> None:
     """The scenario positional: a name under scenarios/, a folder, or its scenario.yaml.
 
-    optional: a default that makes it optional (``nargs='?'``).
+    optional: a default that makes it optional (``nargs='?'``). alias: also accept it as
+    ``--scenario SCENARIO`` (read both with :func:`scenario_of`).
     """
     text = "scenario: a name under scenarios/, a scenario folder, or its scenario.yaml"
     if optional is None:
-        parser.add_argument("scenario", help=text)
+        parser.add_argument("scenario", metavar="SCENARIO", help=text)
     else:
-        parser.add_argument("scenario", nargs="?", default=optional, help=f"{text} ({optional})")
+        parser.add_argument(
+            "scenario",
+            nargs="?",
+            default=optional,
+            metavar="SCENARIO",
+            help=f"{text} (default: {optional})",
+        )
+    if alias:
+        parser.add_argument(
+            "--scenario",
+            dest="scenario_option",
+            default=None,
+            metavar="SCENARIO",
+            help="the scenario, as an option (same as SCENARIO)",
+        )
+
+
+def scenario_of(args: argparse.Namespace, default: str | None = None) -> str | None:
+    """The scenario given as ``--scenario`` (when :func:`add_scenario` added it) or as the
+    positional, else ``default``."""
+    return getattr(args, "scenario_option", None) or getattr(args, "scenario", None) or default
+
+
+def check_out_dir(
+    folder: str | Path, names: Sequence[str], force: bool = False, flag: str = "--out"
+) -> dict[str, Path]:
+    """Validate an output folder and the files a command writes into it, before any work.
+
+    ``folder`` must be a folder (or not exist yet); a name that looks like one of the files
+    (same extension, e.g. ``--out model.yaml``) is refused with the names that go inside it.
+    Each ``folder/name`` is checked as :func:`pgswarm.results.check_output` does (an existing
+    file only with ``force``). Returns ``{name: folder/name}``.
+
+    Raises:
+        InputError: naming the flag, the path and what is wrong.
+    """
+    from pgswarm.results import check_output
+
+    out = Path(folder)
+    inside = ", ".join(names)
+    if str(folder) == "":
+        raise InputError(f"{flag}: expected a folder, got ''")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{flag}: expected a folder (it gets {inside}); this is a file", out)
+    if not out.exists() and out.suffix.lower() in {Path(n).suffix.lower() for n in names}:
+        raise InputError(
+            f"{flag}: expected a folder, not a file name; {inside} are written inside it", out
+        )
+    return {name: check_output(out / name, flag, None, force) for name in names}
 
 
 def add_quiet(parser: argparse.ArgumentParser) -> None:

@@ -42,8 +42,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=HelpFormatter,
     )
     p.add_argument("benchmark", choices=BENCHMARKS, help="which benchmark")
-    p.add_argument("--trials", type=int, default=200, help="number of trials (default 200)")
-    p.add_argument("--seed", type=int, default=0, help="batch seed (default 0)")
+    p.add_argument("--trials", type=int, default=200, help="number of trials")
+    p.add_argument("--seed", type=int, default=0, help="batch seed")
     p.add_argument(
         "--perception",
         choices=("oracle", "camera", "truth"),
@@ -59,7 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         nargs=2,
         default=(0.0, 0.0),
         metavar=("POS_M", "YAW_DEG"),
-        help="standard deviations of the oracle's brick position [m] and yaw [deg] (default 0 0)",
+        help="standard deviations of the oracle's brick position [m] and yaw [deg]",
     )
     p.add_argument("--json", type=Path, default=None, metavar="PATH", help="write results here")
     add_force(p)

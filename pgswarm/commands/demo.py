@@ -8,9 +8,11 @@
    grasping (a short run: the full 16 bricks take 4 robots ~20 simulated minutes, ~1.5 min
    here), then the twin rendered from above and from robot r0's camera.
 
-Everything written goes to ``--out DIR`` (default out/demo/); files already there are
-refused before anything runs unless ``--force``. ``--plan-only`` stops after 1. Each part
-starts with ``[k/4]`` and ends with the time it took; on a terminal the runs show a progress bar
+Usage: ``pgswarm demo [SCENARIO] [--plan-only] [--agents N] [--seed S] [--out DIR] [--force]
+[--quiet]`` (SCENARIO: a name under scenarios/, a folder or its scenario.yaml; default
+brick_layering). Everything written goes into ``--out DIR`` (default out/demo/): flat.png,
+flat.json, twin_run.png, twin_run.json, twin.png, twin_r0.png; files already there are refused
+before anything runs unless ``--force``. ``--plan-only`` stops after 1. Each part starts with ``[k/4]`` and ends with the time it took; on a terminal the runs show a progress bar
 (bricks laid toward the goal, the plan step most agents are on, agents, tick).
 """
 
@@ -25,8 +27,10 @@ from pgswarm.commands._common import (
     add_force,
     add_quiet,
     add_scenario,
+    check_out_dir,
     check_seed,
     exit_epilog,
+    scenario_of,
 )
 
 if TYPE_CHECKING:
@@ -36,6 +40,8 @@ __all__ = ["adaptability_state", "register", "run_demo"]
 
 DEFAULT_SCENARIO = "brick_layering"
 REMOVAL_STEPS = (2, 3, 4)
+_OUTPUTS = ("flat.png", "flat.json", "twin_run.png", "twin_run.json", "twin.png", "twin_r0.png")
+"""The files the demo writes into --out."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,19 +57,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         epilog=exit_epilog(outcomes=True),
         formatter_class=HelpFormatter,
     )
-    add_scenario(p, optional=DEFAULT_SCENARIO)
-    p.add_argument(
-        "--scenario",
-        dest="scenario_option",
-        default=None,
-        metavar="SCENARIO",
-        help="the scenario, as an option (same as SCENARIO)",
-    )
+    add_scenario(p, optional=DEFAULT_SCENARIO, alias=True)
     p.add_argument("--plan-only", action="store_true", help="print the plans, run no world")
-    p.add_argument("--agents", type=int, default=16, help="flat-world swarm size (default 16)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the runs (default 0)")
+    p.add_argument("--agents", type=int, default=16, help="flat-world swarm size")
+    p.add_argument("--seed", type=int, default=0, help="seed of the runs")
     p.add_argument(
-        "--out", default="out/demo", metavar="DIR", help="output folder (default out/demo)"
+        "--out",
+        default="out/demo",
+        metavar="DIR",
+        help=f"output folder: {', '.join(_OUTPUTS)} are written into it",
     )
     add_force(p)
     add_quiet(p)
@@ -104,8 +106,7 @@ def run_demo(args: argparse.Namespace) -> int:
     from pgswarm.planning import load_problem, make_plan
     from pgswarm.scenario import load_scenario
 
-    name = getattr(args, "scenario_option", None) or getattr(args, "scenario", None)
-    scenario = load_scenario(name or DEFAULT_SCENARIO)
+    scenario = load_scenario(scenario_of(args, DEFAULT_SCENARIO) or DEFAULT_SCENARIO)
     if not getattr(args, "plan_only", True):
         _check_outputs(args)
     problem = load_problem(scenario.domain_path, scenario.problem_path)
@@ -124,23 +125,10 @@ def run_demo(args: argparse.Namespace) -> int:
     return _run_worlds(scenario.name, args)
 
 
-_OUTPUTS = ("flat.png", "flat.json", "twin_run.png", "twin_run.json", "twin.png", "twin_r0.png")
-"""The files the demo writes into --out."""
-
-
 def _check_outputs(args: argparse.Namespace) -> None:
     """Refuse, before anything runs, a bad --out or files of an earlier demo (without --force)."""
-    from pathlib import Path
-
-    from pgswarm.errors import InputError
-    from pgswarm.results import check_output
-
     check_seed(args.seed)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out: expected a folder, this is a file", out)
-    for name in _OUTPUTS:
-        check_output(out / name, "--out", None, bool(getattr(args, "force", False)))
+    check_out_dir(args.out, _OUTPUTS, bool(getattr(args, "force", False)))
 
 
 def _run_worlds(scenario: str, args: argparse.Namespace) -> int:

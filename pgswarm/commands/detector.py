@@ -1,10 +1,25 @@
 """``pgswarm detector dataset|train|eval``: make the brick detector from the twin's renders.
 
-- ``dataset`` renders labelled robot-camera views of a scenario's arena (domain randomised;
-  boxes from the simulator's segmentation) into an .npz file.
-- ``train`` trains the detector on CPU (one thread) or on a GPU when one is present, and writes
-  weights that record the command, seed and data they came from.
-- ``eval`` reports mAP@0.5 per class on a held-out set and the inference rate.
+- ``dataset [SCENARIO] [--layout L] [--count N] [--seed S] [--size WxH] [--out DIR]`` renders
+  labelled robot-camera views of a scenario's arena (SCENARIO: a name under scenarios/, a
+  folder or its scenario.yaml; default brick_layering; domain randomised; boxes from the
+  simulator's segmentation) into ``DIR/dataset.npz`` (default out/dataset/).
+- ``train --data DATA [--out DIR]`` trains the detector on CPU (one thread) or on a GPU when one
+  is present, and writes ``DIR/brick_detector.pt`` (default out/) with the command, seed and
+  data it came from; the shipped weights (``--out pgswarm/perception/detector/weights``) only
+  with ``--force``.
+- ``eval --data DATA [--weights PT] [--json PATH]`` reports mAP@0.5 per class on a held-out set
+  and the inference rate.
+
+DATA is a dataset's .npz file or the folder ``dataset`` wrote it into. Output files are checked
+before any work (an existing file only with ``--force``).
+
+Example::
+
+    pgswarm detector dataset --count 3000 --seed 0 --out out/detector/train
+    pgswarm detector dataset --count 400 --seed 1000 --out out/detector/heldout
+    pgswarm detector train --data out/detector/train --out out/detector
+    pgswarm detector eval --data out/detector/heldout --weights out/detector/brick_detector.pt
 """
 
 from __future__ import annotations
@@ -20,18 +35,34 @@ from pgswarm.commands._common import (
     HelpFormatter,
     add_force,
     add_quiet,
+    add_scenario,
+    check_out_dir,
     check_seed,
     exit_epilog,
     load_detector,
+    scenario_of,
 )
 from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
-__all__ = ["DEFAULT_WEIGHTS", "TRAIN_OUT", "register"]
+__all__ = [
+    "DATASET_FILE",
+    "DATASET_OUT",
+    "DEFAULT_WEIGHTS",
+    "TRAIN_OUT",
+    "WEIGHTS_FILE",
+    "register",
+]
 
 DEFAULT_WEIGHTS = SHIPPED_WEIGHTS
 """The shipped weights: what ``eval`` reads by default."""
-TRAIN_OUT = Path("out") / "detector.pt"
-"""Where ``train`` writes by default (the shipped weights only with --force)."""
+DATASET_FILE = "dataset.npz"
+"""The file ``dataset`` writes into its --out folder."""
+DATASET_OUT = Path("out") / "dataset"
+"""The folder ``dataset`` writes into by default."""
+WEIGHTS_FILE = SHIPPED_WEIGHTS.name
+"""The file ``train`` writes into its --out folder (the shipped weights' name)."""
+TRAIN_OUT = Path("out")
+"""The folder ``train`` writes into by default (the shipped weights' folder only with --force)."""
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -58,39 +89,64 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=HelpFormatter,
     )
     sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
-    d = sub.add_parser("dataset", help="render labelled views from the twin")
-    d.add_argument("--scenario", default="brick_layering", help="scenario (default brick_layering)")
+    common = {"epilog": exit_epilog(), "formatter_class": HelpFormatter}
+    d = sub.add_parser(
+        "dataset",
+        help="render labelled views from the twin",
+        description="Render labelled robot-camera views of a scenario's arena in the twin "
+        f"(domain randomised) into DIR/{DATASET_FILE}.",
+        **common,
+    )
+    add_scenario(d, optional="brick_layering", alias=True)
     d.add_argument("--layout", default=None, help="layout (default: the scenario's default)")
-    d.add_argument("--count", type=int, default=2000, help="number of views (default 2000)")
-    d.add_argument("--seed", type=int, default=0, help="randomisation seed (default 0)")
-    d.add_argument("--size", type=_size, default=(320, 240), help="WIDTHxHEIGHT (default 320x240)")
-    d.add_argument("--out", type=Path, required=True, metavar="PATH", help="output .npz")
+    d.add_argument("--count", type=int, default=2000, help="number of views")
+    d.add_argument("--seed", type=int, default=0, help="randomisation seed")
+    d.add_argument("--size", type=_size, default="320x240", metavar="WxH", help="image size [px]")
+    d.add_argument(
+        "--out",
+        type=Path,
+        default=DATASET_OUT,
+        metavar="DIR",
+        help=f"output folder: {DATASET_FILE} is written into it",
+    )
     add_force(d)
     add_quiet(d)
     d.set_defaults(func=_dataset)
 
-    t = sub.add_parser("train", help="train the detector on a dataset")
-    t.add_argument("--data", type=Path, required=True, help="training set (.npz from 'dataset')")
-    t.add_argument("--epochs", type=int, default=30, help="epochs (default 30)")
-    t.add_argument("--batch", type=int, default=16, help="batch size (default 16)")
-    t.add_argument("--lr", type=float, default=3e-3, help="peak learning rate (default 3e-3)")
-    t.add_argument("--width", type=int, default=16, help="network width (default 16)")
-    t.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    t = sub.add_parser(
+        "train",
+        help="train the detector on a dataset",
+        description=f"Train the brick detector on a dataset and write DIR/{WEIGHTS_FILE}.",
+        **common,
+    )
+    t.add_argument("--data", type=Path, required=True, help=_DATA_HELP.format("training set"))
+    t.add_argument("--epochs", type=int, default=30, help="epochs")
+    t.add_argument("--batch", type=int, default=16, help="batch size")
+    t.add_argument("--lr", type=float, default=3e-3, help="peak learning rate")
+    t.add_argument("--width", type=int, default=16, help="network width")
+    t.add_argument("--seed", type=int, default=0, help="seed")
     t.add_argument(
         "--out",
         type=Path,
         default=TRAIN_OUT,
-        metavar="PATH",
-        help=f"weights .pt (default {TRAIN_OUT}; the shipped weights only with --force)",
+        metavar="DIR",
+        help=f"output folder: {WEIGHTS_FILE} is written into it (the shipped weights' folder "
+        "only with --force)",
     )
     add_force(t)
     add_quiet(t)
     t.set_defaults(func=_train)
 
-    e = sub.add_parser("eval", help="mAP@0.5 per class on a held-out set")
-    e.add_argument("--data", type=Path, required=True, help="held-out set (.npz)")
+    e = sub.add_parser(
+        "eval",
+        help="mAP@0.5 per class on a held-out set",
+        description="mAP@0.5 per class of detector weights on a held-out set, and the "
+        "inference rate.",
+        **common,
+    )
+    e.add_argument("--data", type=Path, required=True, help=_DATA_HELP.format("held-out set"))
     e.add_argument(
-        "--weights", type=Path, default=DEFAULT_WEIGHTS, help="weights (default: shipped)"
+        "--weights", type=Path, default=DEFAULT_WEIGHTS, help="weights (default: the shipped ones)"
     )
     e.add_argument(
         "--json", type=Path, default=None, metavar="PATH", help="also write the figures as JSON"
@@ -100,21 +156,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     e.set_defaults(func=_eval)
 
 
+_DATA_HELP = "{} (a .npz from 'dataset', or the folder it wrote " + DATASET_FILE + " into)"
+
+
+def _data_file(path: Path) -> Path:
+    """A dataset given as its .npz file or as the folder ``dataset`` wrote it into."""
+    return path / DATASET_FILE if path.is_dir() else path
+
+
 def _dataset(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from tqdm import tqdm
 
     from pgswarm.errors import PgswarmError
     from pgswarm.perception.detector.dataset import DetectionSet
-    from pgswarm.results import atomic_path, check_output
+    from pgswarm.results import atomic_path
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.labelled_views import render_labelled_views
 
     if not 0 < args.count <= 1_000_000:
         raise PgswarmError(f"--count must be 1..1000000, got {args.count}")
     check_seed(args.seed)
-    out = check_output(args.out, "--out", (".npz",), args.force)
-    layout = load_scenario(args.scenario).layout(args.layout)
+    out = check_out_dir(args.out, (DATASET_FILE,), args.force)[DATASET_FILE]
+    scenario = load_scenario(scenario_of(args, "brick_layering") or "brick_layering")
+    layout = scenario.layout(args.layout)
     bar = tqdm(
         total=args.count,
         desc="rendering",
@@ -128,11 +193,11 @@ def _dataset(args: argparse.Namespace) -> int:
     width, height = args.size
     views = render_labelled_views(layout, args.count, args.seed, width, height, progress=tick)
     bar.close()
-    views.meta["scenario"] = args.scenario
+    views.meta["scenario"] = scenario.name
     with atomic_path(out) as tmp:
         DetectionSet(views.images, views.boxes, views.labels, views.meta).save(tmp)
     n_boxes = sum(len(b) for b in views.boxes)
-    print(f"wrote {args.out}: {args.count} views, {n_boxes} boxes")
+    print(f"wrote {out}: {args.count} views, {n_boxes} boxes")
     return 0
 
 
@@ -144,17 +209,18 @@ def _train(args: argparse.Namespace) -> int:
     from pgswarm.perception.detector.dataset import DetectionSet
     from pgswarm.perception.detector.model import DetectorConfig
     from pgswarm.perception.detector.train import TrainConfig, train_detector
-    from pgswarm.results import atomic_path, check_output
+    from pgswarm.results import atomic_path
 
     check_seed(args.seed)
-    if args.out.resolve() == SHIPPED_WEIGHTS.resolve() and not args.force:
+    target = Path(args.out) / WEIGHTS_FILE
+    if target.resolve() == SHIPPED_WEIGHTS.resolve() and not args.force:
         raise InputError(
-            "--out: these are the shipped weights; pass --force to replace them", args.out
+            "--out: this folder holds the shipped weights; pass --force to replace them", target
         )
-    out = check_output(args.out, "--out", (".pt",), args.force)
+    out = check_out_dir(args.out, (WEIGHTS_FILE,), args.force)[WEIGHTS_FILE]
     if not torch.cuda.is_available():
         torch.set_num_threads(1)
-    data = DetectionSet.load(args.data)
+    data = DetectionSet.load(_data_file(args.data))
     bar = tqdm(desc="training", unit="step", disable=args.quiet or not sys.stderr.isatty())
     started = time.perf_counter()
 
@@ -194,7 +260,7 @@ def _train(args: argparse.Namespace) -> int:
                 "device": "cpu",
             },
         )
-    print(f"wrote {args.out} after {seconds:.0f} s; final loss {history[-1]['loss']:.3f}")
+    print(f"wrote {out} after {seconds:.0f} s; final loss {history[-1]['loss']:.3f}")
     return 0
 
 
@@ -210,7 +276,8 @@ def _eval(args: argparse.Namespace) -> int:
     out = None if args.json is None else check_output(args.json, "--json", None, args.force)
     torch.set_num_threads(1)
     model = load_detector(args.weights, "--weights")
-    data = DetectionSet.load(args.data)
+    data_file = _data_file(args.data)
+    data = DetectionSet.load(data_file)
     detections = []
     started = time.perf_counter()
     for i in range(0, len(data), 16):
@@ -224,7 +291,7 @@ def _eval(args: argparse.Namespace) -> int:
     m, per_class = mean_average_precision(detections, data.boxes, data.labels, len(CLASSES))
     result = {
         "weights": str(args.weights),
-        "data": str(args.data),
+        "data": str(data_file),
         "data_meta": data.meta,
         "images": len(data),
         "boxes": int(sum(len(b) for b in data.boxes)),
@@ -245,6 +312,6 @@ def _eval(args: argparse.Namespace) -> int:
 
         meta = metadata(started_utc, time.perf_counter() - start)
         meta["detector_weights"] = file_identity(args.weights)
-        meta["data"] = file_identity(args.data)
+        meta["data"] = file_identity(data_file)
         write_json(out, {**result, "meta": meta})
     return 0

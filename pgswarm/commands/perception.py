@@ -3,13 +3,13 @@
 Subcommands:
 
 - ``pgswarm perception fit-noise [--seconds S] [--seed S] [--views N] [--detector PT]
-  [--output PATH]``: drive a
-  robot around the Brick Layering physical arena for S simulated seconds with the camera
-  pipeline at 5 Hz (:func:`measure_localization`), render N views of bricks at 0.4-1.5 m
+  [--resolution W H] [--out DIR] [--force] [--quiet]``: drive a robot around the Brick Layering
+  physical arena for S simulated seconds with the camera pipeline at 5 Hz
+  (:func:`measure_localization`), render N views of bricks at 0.4-1.5 m
   (:func:`measure_bricks`), fit :class:`~pgswarm.perception.oracle.NoiseModel` and write it
-  with its provenance to ``--output`` (default ``out/noise_model.yaml``; the shipped
-  ``pgswarm/perception/noise_model.yaml`` or any existing file only with ``--force``).
-- ``pgswarm perception show [PATH]``: print a noise model file.
+  with its provenance to ``DIR/noise_model.yaml`` (default ``out/``; the shipped model, with
+  ``--out pgswarm/perception``, or any existing file only with ``--force``).
+- ``pgswarm perception show [PATH]``: print a noise model file (default: the shipped one).
 
 This module is wiring (like a runner): it builds the twin and feeds its frames through the same
 :class:`~pgswarm.perception.pipeline.PerceptionPipeline` a real robot runs. Ground truth is used
@@ -30,7 +30,14 @@ from typing import Any
 
 import numpy as np
 
-from pgswarm.commands._common import HelpFormatter, add_force, add_quiet, check_seed, exit_epilog
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    check_out_dir,
+    check_seed,
+    exit_epilog,
+)
 from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = [
@@ -41,7 +48,11 @@ __all__ = [
     "register",
 ]
 
-DEFAULT_OUTPUT = Path("out") / "noise_model.yaml"
+NOISE_MODEL_FILE = "noise_model.yaml"
+"""The file fit-noise writes into its --out folder."""
+DEFAULT_OUT = Path("out")
+"""The folder fit-noise writes into by default."""
+DEFAULT_OUTPUT = DEFAULT_OUT / NOISE_MODEL_FILE
 """Where fit-noise writes by default (never over the shipped model unless told to)."""
 
 
@@ -55,11 +66,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "driven route, brick positions from boxes + depth) and fit the noise model that "
             "the oracle perception option uses."
         ),
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
     )
     sub = p.add_subparsers(dest="perception_command", metavar="SUBCOMMAND")
     fit = sub.add_parser(
         "fit-noise",
         help="measure the camera pipeline in the twin and write the oracle's noise model",
+        description=(
+            "Drive a robot around the Brick Layering physical arena with the camera pipeline, "
+            "render brick views, fit the oracle's noise model and write it to "
+            f"DIR/{NOISE_MODEL_FILE}."
+        ),
         epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
@@ -83,17 +101,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="camera image size [px]",
     )
     fit.add_argument(
-        "--output",
-        default=None,
-        metavar="PATH",
-        help=f"noise model file (default {DEFAULT_OUTPUT}); the shipped "
-        "pgswarm/perception/noise_model.yaml only with --force",
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help=f"output folder: {NOISE_MODEL_FILE} is written into it (pgswarm/perception, the "
+        "shipped model's, only with --force)",
     )
     add_force(fit)
     add_quiet(fit)
     fit.set_defaults(func=_fit_noise)
-    show = sub.add_parser("show", help="print a noise model file")
+    show = sub.add_parser(
+        "show",
+        help="print a noise model file",
+        description="Print a noise model file and the command that made it.",
+        epilog=exit_epilog(),
+        formatter_class=HelpFormatter,
+    )
     show.add_argument("path", nargs="?", default=None, help="file (default: the shipped one)")
+    add_quiet(show)
     show.set_defaults(func=_show)
     p.set_defaults(func=lambda args: _usage(p))
 
@@ -492,7 +518,7 @@ def _fit_noise(args: argparse.Namespace) -> int:
     from pgswarm import __version__
     from pgswarm.errors import InputError
     from pgswarm.perception.oracle import NOISE_MODEL_PATH
-    from pgswarm.results import atomic_path, check_output
+    from pgswarm.results import atomic_path
 
     if not (math.isfinite(args.seconds) and 1.0 <= args.seconds <= 24 * 3600):
         raise InputError(f"--seconds must be 1..86400 [s], got {args.seconds}")
@@ -502,12 +528,13 @@ def _fit_noise(args: argparse.Namespace) -> int:
     if not (16 <= args.resolution[0] <= 1920 and 16 <= args.resolution[1] <= 1080):
         raise InputError(f"--resolution must be 16..1920 x 16..1080, got {args.resolution}")
     force = bool(getattr(args, "force", False))
-    out = Path(args.output) if args.output else DEFAULT_OUTPUT
-    if out.resolve() == NOISE_MODEL_PATH.resolve() and not force:
+    target = Path(args.out) / NOISE_MODEL_FILE
+    if target.resolve() == NOISE_MODEL_PATH.resolve() and not force:
         raise InputError(
-            "--output: this is the shipped noise model; pass --force to replace it", out
+            "--out: this folder holds the shipped noise model; pass --force to replace it",
+            target,
         )
-    out = check_output(out, "--output", (".yaml", ".yml"), force)
+    out = check_out_dir(args.out, (NOISE_MODEL_FILE,), force)[NOISE_MODEL_FILE]
     quiet = bool(getattr(args, "quiet", False))
     weights: Path | None = None
     if args.detector == "auto":

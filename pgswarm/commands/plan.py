@@ -1,6 +1,7 @@
 """``pgswarm plan DOMAIN PROBLEM | SCENARIO [PROBLEM] [--json [PATH]]``: plan with GraphPlan.
 
-Text output: one line per step, parallel actions side by side; a summary goes to stderr.
+Text output: one line per step, parallel actions side by side; a summary goes to stderr
+(not with ``--quiet``).
 ``--json``: ``{"steps": [["(fill-area1 red-brick)"], ...], "length": 4, "planner": ...}`` on
 stdout, or with ``--json PATH`` written atomically to PATH with its ``meta``.
 ``SCENARIO [PROBLEM]`` (or ``--scenario NAME``): the scenario's domain and problem, or one of
@@ -19,7 +20,7 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from pgswarm.commands._common import HelpFormatter, add_force, exit_epilog
+from pgswarm.commands._common import HelpFormatter, add_force, add_quiet, exit_epilog
 from pgswarm.errors import InputError
 from pgswarm.exit_codes import EXIT_UNSOLVABLE
 
@@ -58,6 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="the plan as JSON: to stdout, or written to PATH",
     )
     add_force(p)
+    add_quiet(p)
     p.add_argument(
         "--no-symmetry",
         action="store_true",
@@ -159,6 +161,8 @@ def run(args: argparse.Namespace) -> int:
         print("; the goal already holds: empty plan")
     else:
         print(plan.format())
+    if getattr(args, "quiet", False):
+        return 0
     print(
         f"; {problem.name} ({problem.domain_name}): {len(plan)} steps, "
         f"{len(plan.actions())} actions, planned in {plan.info['time_s'] * 1e3:.1f} ms",

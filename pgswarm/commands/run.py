@@ -80,20 +80,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "~15x slower) or truth (noise-free ground truth, for debugging)"
         ),
     )
-    p.add_argument("--agents", type=int, default=None, help="number of agents (layout's)")
+    p.add_argument(
+        "--agents", type=int, default=None, help="number of agents (default: the layout's)"
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed, 0..2**32-1")
     p.add_argument(
         "--layout",
         default=None,
-        help="layout of the scenario, e.g. large or physical (large when present, else the "
-        "scenario's default)",
+        help="layout of the scenario, e.g. large or physical (default: large when present, "
+        "else the scenario's default)",
     )
     p.add_argument(
         "--bricks-per-area",
         type=int,
         default=None,
         metavar="K",
-        help="area size K: K slots per area and K bricks per colour (the layout's)",
+        help="area size K: K slots per area and K bricks per colour (default: the layout's)",
     )
     p.add_argument(
         "--events",

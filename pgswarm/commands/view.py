@@ -46,20 +46,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="robot count (default: the layout's)",
     )
     p.add_argument("--layout", default=None, help="layout name (default: the scenario's default)")
-    p.add_argument("--seed", type=int, default=0, help="placement seed (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="placement seed")
     p.add_argument(
-        "--png", type=Path, default=Path("out.png"), metavar="PATH", help="overview image path"
+        "--png",
+        type=Path,
+        default=Path("out.png"),
+        metavar="PATH",
+        help="overview image (robot r0's view goes next to it as <stem>_r0.png)",
     )
-    p.add_argument("--width", type=int, default=960, help="overview width [px] (default 960)")
-    p.add_argument("--height", type=int, default=720, help="overview height [px] (default 720)")
-    p.add_argument(
-        "--settle", type=float, default=0.5, help="simulated seconds before rendering (0.5)"
-    )
+    p.add_argument("--width", type=int, default=960, help="overview width [px]")
+    p.add_argument("--height", type=int, default=720, help="overview height [px]")
+    p.add_argument("--settle", type=float, default=0.5, help="simulated seconds before rendering")
     p.add_argument(
         "--tilt",
         type=float,
         default=0.5,
-        help="r0's camera tilt target while settling [rad], positive looks down (0.5)",
+        help="r0's camera tilt target while settling [rad], positive looks down",
     )
     p.add_argument(
         "--tag-map", type=Path, default=None, metavar="PATH", help="also write the tag map YAML"

@@ -17,14 +17,15 @@ from pgswarm.perception.oracle import NoiseModel
 def test_fit_noise_on_a_tiny_budget_writes_a_loadable_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    out = tmp_path / "noise.yaml"
     code = main(
         [
             *("perception", "fit-noise", "--seconds", "4", "--views", "3", "--seed", "2"),
-            *("--detector", "none", "--output", str(out)),
+            *("--detector", "none", "--out", str(tmp_path / "fit"), "--quiet"),
         ]
     )
     assert code == 0
+    out = tmp_path / "fit" / "noise_model.yaml"  # --out DIR: the file goes into the folder
+    assert [p.name for p in (tmp_path / "fit").iterdir()] == ["noise_model.yaml"]
     model = NoiseModel.load(out)
     prov = model.provenance
     assert "--seconds 4 --seed 2 --views 3" in prov["command"]
@@ -91,10 +92,12 @@ def test_fit_noise_never_overwrites_the_shipped_model_unless_forced(
     from pgswarm.perception.oracle import NOISE_MODEL_PATH
 
     before = NOISE_MODEL_PATH.read_bytes()
-    code = main(["perception", "fit-noise", "--output", str(NOISE_MODEL_PATH), "--seconds", "4"])
+    code = main(
+        ["perception", "fit-noise", "--out", str(NOISE_MODEL_PATH.parent), "--seconds", "4"]
+    )
     assert code == 1
     err = capsys.readouterr().err
-    assert "this is the shipped noise model; pass --force to replace it" in err
+    assert "this folder holds the shipped noise model; pass --force to replace it" in err
     assert len(err.splitlines()) == 1
     assert NOISE_MODEL_PATH.read_bytes() == before
 
@@ -112,3 +115,23 @@ def test_fit_noise_defaults_to_out_and_refuses_a_bad_detector(
     err = capsys.readouterr().err
     assert "--detector: not brick detector weights" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "out" / "noise_model.yaml").exists()
+
+
+def test_fit_noise_out_is_a_folder_checked_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--out`` names a folder: a file name, a file or an earlier model there (without
+    --force) is refused at once, in one line; the old ``--output PATH`` is a usage error."""
+    args = ["perception", "fit-noise", "--seconds", "4", "--out"]
+    assert main([*args, str(tmp_path / "model.yaml")]) == 1
+    assert "--out: expected a folder, not a file name" in capsys.readouterr().err
+    (tmp_path / "file").write_text("x")
+    assert main([*args, str(tmp_path / "file")]) == 1
+    assert "--out: expected a folder" in capsys.readouterr().err
+    (tmp_path / "noise_model.yaml").write_text("earlier")
+    assert main([*args, str(tmp_path)]) == 1
+    assert "file exists; pass --force" in capsys.readouterr().err
+    assert (tmp_path / "noise_model.yaml").read_text() == "earlier"
+    with pytest.raises(SystemExit) as info:
+        main(["perception", "fit-noise", "--output", str(tmp_path / "x.yaml")])
+    assert info.value.code == 2
