@@ -11,84 +11,22 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "pgswarm"
 
 # layer -> packages it must never import (prefixes of absolute module names)
+_P = "pgswarm."
+ABOVE_WORLDS = tuple(_P + m for m in ("behaviors", "executive", "runner", "commands"))
+"""What no world, skill, perception or shared module may import: the layers that use them."""
+BACKENDS = tuple(_P + m for m in ("flat", "sim"))
+ROBOT_SIDE = tuple(_P + m for m in ("skills", "grasp", "perception"))
 FORBIDDEN: dict[str, tuple[str, ...]] = {
-    "core": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.grasp",
-        "pgswarm.perception",
-        "pgswarm.runner",
-        "pgswarm.commands",
-    ),
-    "planning": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.grasp",
-        "pgswarm.perception",
-        "pgswarm.runner",
-        "pgswarm.robot",
-    ),
-    "executive": (
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.grasp",
-        "pgswarm.perception",
-        "pgswarm.runner",
-    ),
-    "behaviors": (
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.grasp",
-        "pgswarm.runner",
-    ),
-    "skills": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.runner",
-    ),
-    "grasp": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.runner",
-    ),
-    "flat": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.grasp",
-        "pgswarm.perception",
-        "pgswarm.runner",
-    ),
-    "sim": ("pgswarm.behaviors", "pgswarm.executive", "pgswarm.flat", "pgswarm.runner"),
-    "perception": (
-        "pgswarm.behaviors",
-        "pgswarm.executive",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.runner",
-    ),
-    "comms": (
-        "pgswarm.behaviors",
-        "pgswarm.flat",
-        "pgswarm.sim",
-        "pgswarm.skills",
-        "pgswarm.runner",
-    ),
+    "core": ABOVE_WORLDS + BACKENDS + ROBOT_SIDE,
+    "planning": (*ABOVE_WORLDS, *BACKENDS, *ROBOT_SIDE, _P + "robot"),
+    "executive": (*BACKENDS, *ROBOT_SIDE, _P + "runner"),
+    "behaviors": (*BACKENDS, _P + "skills", _P + "grasp", _P + "runner"),
+    "skills": ABOVE_WORLDS + BACKENDS,
+    "grasp": (*ABOVE_WORLDS, *BACKENDS, _P + "skills"),
+    "flat": (*ABOVE_WORLDS, _P + "sim", *ROBOT_SIDE),
+    "sim": (*ABOVE_WORLDS, _P + "flat"),
+    "perception": (*ABOVE_WORLDS, *BACKENDS, _P + "skills"),
+    "comms": (*ABOVE_WORLDS[:1], *BACKENDS, _P + "skills", _P + "runner"),
 }
 
 
