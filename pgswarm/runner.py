@@ -27,14 +27,22 @@ is their one short grammar (``pgswarm run --help`` prints it); in more detail:
 ``agents+N@tickT`` / ``agents-N@tickT``
     Add N new agents (late joiners, in the field) or remove N random agents at tick T.
 
+A joining agent's robot is new to the run, with an id never used before (the flat world places
+it at a free spot of the field; the twin brings in a spare robot, built parked outside the
+arena, at an entry point by the south wall: see :mod:`pgswarm.sim.twin_world`). The run's
+events record where each joined (``"joined": [{"id": ..., "at": [x, y]}]``). The twin is built
+with as many spares as the run's events might need (:func:`spares_needed`), at most
+:data:`pgswarm.sim.twin_world.MAX_SPARES`; an add the world cannot honour (no spare left) is
+skipped and recorded (``"refused": "no spare robot"``), never silently.
+
 A removed robot's agent is stopped first (its behaviour halts the robot), and its carried brick
 is put back in the field (as an operator would).
 
 Event ticks and delays count the world's ticks (:attr:`pgswarm.world.World.dt`: 0.2 s in the
 flat world, the 50 ms control period in the twin); the sensor's period (1 s) and a
 notification's patience (40 s) are times. A world that cannot add robots during a run
-(:attr:`pgswarm.world.World.can_add_robots`, the twin today) refuses events that add agents
-before the run starts.
+(:attr:`pgswarm.world.World.can_add_robots` False from the start) refuses events that add
+agents before the run starts.
 """
 
 from __future__ import annotations
@@ -54,7 +62,7 @@ from pgswarm.behaviors.registry import make_factory
 from pgswarm.comms import Radio, SensorReading
 from pgswarm.core.bricks import PERCEPTION_LEVELS, PerceptionLevel
 from pgswarm.core.skills import FIELD
-from pgswarm.errors import ConfigError, choices
+from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
 from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario, slot_fit_error
 from pgswarm.world import World
@@ -83,6 +91,7 @@ __all__ = [
     "parse_events",
     "prepare_scenario",
     "run",
+    "spares_needed",
     "summarise",
 ]
 
@@ -236,6 +245,20 @@ def parse_events(specs: Sequence[str]) -> tuple[Event, ...]:
 def _adds(event: Event) -> bool:
     """Whether the event may add agents."""
     return isinstance(event, ChurnEvent) or (isinstance(event, CountEvent) and event.delta > 0)
+
+
+def spares_needed(events: Sequence[Event], max_ticks: int) -> int:
+    """The most robots ``events`` may add within ``max_ticks`` ticks (a joiner never reuses a
+    removed robot, so every add counts): N for each ``agents+N``; for churn, one per period
+    (``churn:P:LO-HI``) or HI // 2 per period (``:x2``, doubling from at most HI // 2) at each
+    of its (max_ticks - 1) // P ticks. The twin builds this many spares (capped)."""
+    total = 0
+    for e in events:
+        if isinstance(e, CountEvent) and e.delta > 0:
+            total += e.delta
+        elif isinstance(e, ChurnEvent):
+            total += ((max_ticks - 1) // e.period) * (e.hi // 2 if e.double else 1)
+    return total
 
 
 # --------------------------------------------------------------------------------- options
@@ -478,10 +501,23 @@ class _Swarm:
         )
         self.radio.port(robot_id)
 
-    def add(self, n: int = 1) -> None:
-        """Bring n new robots into the world, each with an agent."""
+    def add(self, n: int = 1) -> tuple[list[dict[str, Any]], str | None]:
+        """Bring up to n new robots into the world, each with an agent. Returns what joined
+        (``{"id": ..., "at": [x, y]}``, where it entered [m]) and why the rest did not (None:
+        all joined): the world can add no more robots (``no spare robot``), or it refused one
+        now (its message, e.g. no free entry spot)."""
+        joined: list[dict[str, Any]] = []
         for _ in range(n):
-            self.adopt(self.world.add_robot())
+            if not self.world.can_add_robots:
+                return joined, "no spare robot"
+            try:
+                robot_id = self.world.add_robot()
+            except PgswarmError as exc:
+                return joined, str(exc)
+            self.adopt(robot_id)
+            x, y = self.world.positions()[robot_id]
+            joined.append({"id": robot_id, "at": [round(x, 3), round(y, 3)]})
+        return joined, None
 
     def remove(self, robot_id: str) -> None:
         agent = self.agents.pop(robot_id)
@@ -538,11 +574,16 @@ class _Churn(EventHook):
             up = n + 1 <= spec.hi and (n - 1 < spec.lo or swarm.rng.random() < 0.5)
             target = n + 1 if up else n - 1
         target = min(max(target, spec.lo), spec.hi)
+        record: dict[str, Any] = {"kind": "churn", "tick": now}
         if target > n:
-            swarm.add(target - n)
+            joined, refused = swarm.add(target - n)
+            record["joined"] = joined
+            if refused is not None:
+                record["refused"] = refused
         elif target < n:
             swarm.remove_random(n - target)
-        run.applied.append({"kind": "churn", "tick": now, "agents": len(swarm.agents)})
+        record["agents"] = len(swarm.agents)
+        run.applied.append(record)
 
 
 class _Counts(EventHook):
@@ -554,11 +595,16 @@ class _Counts(EventHook):
     def before_tick(self, run: _Run, now: int) -> None:
         while self.queue and self.queue[0][0] <= now:
             _tick, delta = self.queue.pop(0)
+            record: dict[str, Any] = {"kind": "agents", "tick": now}
             if delta > 0:
-                run.swarm.add(delta)
+                joined, refused = run.swarm.add(delta)
+                record["joined"] = joined
+                if refused is not None:
+                    record["refused"] = refused
             else:
                 run.swarm.remove_random(-delta)
-            run.applied.append({"kind": "agents", "tick": now, "agents": len(run.swarm.agents)})
+            record["agents"] = len(run.swarm.agents)
+            run.applied.append(record)
 
 
 @dataclass
@@ -697,12 +743,19 @@ class _Run:
     applied: list[dict[str, Any]] = field(default_factory=list)
 
 
-def _make_world(opts: RunOptions, layout: Layout, robots: int, seed: int) -> World:
-    """The world backend named by ``opts.world`` with ``robots`` robots."""
+def _make_world(opts: RunOptions, layout: Layout, robots: int, seed: int, spares: int = 0) -> World:
+    """The world backend named by ``opts.world`` with ``robots`` robots; the twin also with
+    ``spares`` parked spare robots (at most its MAX_SPARES) for the robots that may join."""
     if opts.world == "twin":
-        from pgswarm.sim.twin_world import TwinWorld  # imports MuJoCo: twin runs only
+        from pgswarm.sim.twin_world import MAX_SPARES, TwinWorld  # imports MuJoCo: twin only
 
-        return TwinWorld(layout, robots=robots, seed=seed, perception=opts.perception)
+        return TwinWorld(
+            layout,
+            robots=robots,
+            seed=seed,
+            perception=opts.perception,
+            spares=min(spares, MAX_SPARES),
+        )
     from pgswarm.flat import FlatWorld
 
     return FlatWorld(layout, seed=seed, robots=robots)
@@ -818,7 +871,7 @@ def build(opts: RunOptions) -> _Run:
         for e in removes
     ]
     world_seed = int(np.random.SeedSequence([opts.seed, 0]).generate_state(1)[0])
-    world = _make_world(opts, layout, n_agents, world_seed)
+    world = _make_world(opts, layout, n_agents, world_seed, spares_needed(events, opts.max_ticks))
     if not world.can_add_robots and any(_adds(e) for e in events):
         raise ConfigError(
             f"the {opts.world} world cannot add agents during a run (churn, agents+N); use "

@@ -22,6 +22,7 @@ from pgswarm.runner import (
     loop,
     parse_events,
     run,
+    spares_needed,
     summarise,
 )
 
@@ -230,8 +231,6 @@ def test_parse_events_errors(spec: str, message: str) -> None:
 
 
 def test_bad_options_are_config_errors() -> None:
-    with pytest.raises(ConfigError, match="cannot add agents"):
-        run(RunOptions("brick_layering", world="twin", events=("agents+1@tick10",)))
     with pytest.raises(ConfigError, match="unknown world 'moon'"):
         run(RunOptions("brick_layering", world="moon"))
     with pytest.raises(ConfigError, match="no layout 'huge'"):
@@ -267,6 +266,71 @@ def test_twin_run_goes_on_when_a_robot_is_removed() -> None:
     check_complete(result, 1)
     assert result.agents_final == 1
     assert result.events[0]["kind"] == "agents" and result.events[0]["agents"] == 1
+
+
+def test_spares_needed_counts_every_add_the_events_may_make() -> None:
+    events = parse_events(["agents+3@tick10,agents-2@tick20", "churn:400:1-3"])
+    assert spares_needed(events, 2000) == 3 + 4  # churn ticks 400, 800, 1200, 1600
+    assert spares_needed(parse_events(["churn:500:4-64:x2"]), 2001) == 4 * 32
+    assert spares_needed(parse_events(["remove-red@tick5", "agents-1@tick9"]), 100) == 0
+
+
+def test_twin_run_with_a_robot_that_joins_adopts_the_epoch_and_delivers() -> None:
+    """agents+1 in the twin: a spare LoCoBot enters by the south wall at tick 10, takes up the
+    swarm's epoch from its tokens and lays bricks (about 30 s wall)."""
+    opts = RunOptions(
+        "brick_layering",
+        world="twin",
+        layout="physical",
+        agents=2,
+        bricks_per_area=1,
+        perception="truth",
+        events=("agents+1@tick10",),
+        max_ticks=20_000,
+    )
+    result = run(opts)
+    assert result.completed and result.world_goal
+    joined = result.events[0]
+    assert joined["kind"] == "agents" and joined["tick"] == 10 and joined["agents"] == 3
+    assert [j["id"] for j in joined["joined"]] == ["r2"] and "refused" not in joined
+    x, y = joined["joined"][0]["at"]
+    world = result.world_state
+    assert world is not None and bool(world.layout.field.contains((x, y)))
+    kinds = [e["kind"] for e in result.log if e["agent"] == "r2"]
+    assert "adopt" in kinds, kinds  # it took the swarm's epoch from the others' tokens
+    assert result.agreement["agreed"] and result.agreement["agents"] == 3
+    into_areas = [d for d in world.deliveries if d.agent == "r2" and d.area != "field"]
+    assert into_areas, f"r2 laid no brick: {world.deliveries}"
+
+
+def test_twin_churn_runs_and_records_the_adds_it_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    """churn in the twin with two spares (MAX_SPARES patched down from 16): both join, with
+    fresh ids, and the add after them is refused and recorded."""
+    from pgswarm.sim import twin_world
+
+    monkeypatch.setattr(twin_world, "MAX_SPARES", 2)
+    opts = RunOptions(
+        "brick_layering",
+        world="twin",
+        layout="physical",
+        agents=1,
+        bricks_per_area=1,
+        perception="truth",
+        events=("churn:400:1-3",),
+        max_ticks=2100,
+    )
+    result = run(opts)
+    assert result.outcome == "tick_limit" and result.ticks == 2100
+    churns = [e for e in result.events if e["kind"] == "churn"]
+    assert [e["tick"] for e in churns] == [400, 800, 1200, 1600, 2000]
+    joined = [j["id"] for e in churns for j in e.get("joined", [])]
+    assert joined == ["r1", "r2"]  # fresh ids, never r0's
+    refused = [e for e in churns if "refused" in e]
+    assert refused and all(e["refused"] == "no spare robot" for e in refused)
+    assert all(e["joined"] == [] for e in refused)
+    assert [r["agents"] for r in result.periods] == [1] + [e["agents"] for e in churns]
+    world = result.world_state
+    assert world is not None and not world.can_add_robots
 
 
 def test_two_walls_completes_with_two_groups() -> None:

@@ -70,13 +70,17 @@ def test_flat_world_is_a_world_and_counts_deliveries_from_skill_events() -> None
     assert [(d.agent, d.colour, d.area) for d in world.deliveries] == [("a0", "red", "area1")]
 
 
-def test_twin_world_is_a_world_that_refuses_new_robots() -> None:
+def test_twin_world_is_a_world_that_adds_only_its_spare_robots() -> None:
     from pgswarm.sim.twin_world import TwinWorld, TwinWorldError
 
     layout = load_scenario("brick_layering").layout("physical")
     world = TwinWorld(layout, robots=2, bricks={}, seed=0)
     assert isinstance(world, World)
-    assert world.robot_ids == ["r0", "r1"] and not world.can_add_robots
+    assert world.robot_ids == ["r0", "r1"] and not world.can_add_robots  # built without spares
     assert world.fidelity.startswith("twin (perception ")
-    with pytest.raises(TwinWorldError, match="cannot add one during a run"):
+    with pytest.raises(TwinWorldError, match="no spare robot left to join"):
         world.add_robot()
+    spare = TwinWorld(layout, robots=2, bricks={}, seed=0, spares=1)
+    assert spare.robot_ids == ["r0", "r1"] and spare.can_add_robots
+    assert spare.add_robot() == "r2" and spare.robot_ids == ["r0", "r1", "r2"]
+    assert not spare.can_add_robots

@@ -6,10 +6,15 @@ every pair of discs ``clearance`` apart and every disc inside the field. Robots 
 order given, each with a uniformly random yaw. An attempt that gets stuck starts over (up to 50
 times) with the generator's next draws. Only ``numpy.random.Generator(PCG64(seed))`` draws
 are used, in a fixed order, so a seed gives the same placement on every machine.
+
+Spare robots (robots that may join a running twin) are not placed in the field: :func:`park`
+lines them up outside the arena, south of its south wall, with no random draws (a placement
+with spares draws exactly what the same placement without them draws).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,10 +22,15 @@ import numpy as np
 from pgswarm.errors import ConfigError
 from pgswarm.scenario import Region
 
-__all__ = ["Placement", "place"]
+__all__ = ["PARK_GAP", "PARK_SPACING", "Placement", "park", "place"]
 
 _TRIES_PER_OBJECT = 500
 _RESTARTS = 50
+PARK_GAP = 2.0
+"""Parked spares stand this far [m] south of the arena's south wall (out of the robots' way,
+and well beyond the 0.3 m high wall for their cameras)."""
+PARK_SPACING = 0.6
+"""Centre distance of neighbouring parked spares [m] (LoCoBot footprint 0.36 m across)."""
 
 
 class _CrowdedError(Exception):
@@ -30,11 +40,13 @@ class _CrowdedError(Exception):
 @dataclass(frozen=True)
 class Placement:
     """Poses in the floor plane. robots: (N, 3) x, y [m], yaw [rad]; bricks: name -> (3,) same;
-    colours: brick name -> its colour (one of BRICK_COLORS)."""
+    colours: brick name -> its colour (one of BRICK_COLORS); spares: (K, 3) parked spare robots
+    outside the arena (see :func:`park`; empty unless asked for)."""
 
     robots: np.ndarray
     bricks: dict[str, np.ndarray]
     colours: dict[str, str]
+    spares: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
 
 
 def _sample(
@@ -120,3 +132,22 @@ def _attempt(
             placed.append((x, y, brick_radius))
             brick_poses[name] = np.array([x, y, rng.uniform(-np.pi, np.pi)])
     return Placement(robots=robot_poses, bricks=brick_poses, colours=colours)
+
+
+def park(arena: tuple[float, float], count: int, spacing: float = PARK_SPACING) -> np.ndarray:
+    """(count, 3) poses x, y [m], yaw [rad] of ``count`` parked spare robots: one row centred on
+    x = 0, :data:`PARK_GAP` south of the south wall of an arena ``arena`` (width, depth) [m]
+    centred on the origin, ``spacing`` [m] apart, facing north (yaw pi / 2). Deterministic.
+
+    Raises:
+        ConfigError: a negative count or a spacing that is not positive.
+    """
+    if count < 0:
+        raise ConfigError(f"spare robots must be >= 0, got {count}")
+    if not spacing > 0:
+        raise ConfigError(f"parking spacing must be > 0 [m], got {spacing}")
+    out = np.zeros((count, 3))
+    out[:, 0] = (np.arange(count) - (count - 1) / 2) * spacing
+    out[:, 1] = -arena[1] / 2 - PARK_GAP
+    out[:, 2] = np.pi / 2
+    return out

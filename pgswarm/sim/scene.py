@@ -10,6 +10,13 @@ joint ``red_0/...`` (the brick model's joint name, whatever it is).
 Robots start at rest on the floor in the field, arms in the robot model's ``sleep`` keyframe
 (option ``arm_keyframe``), actuator targets equal to those joint positions and wheels stopped.
 
+Spare robots (``spares=K``, for robots that join a running twin): K more robots, named after the
+field's (``r<N>`` .. ``r<N+K-1>``) and attached after the bricks, parked at rest in a row outside
+the arena (:func:`pgswarm.sim.placement.park`), not in the field. With island sleeping they start
+asleep (sleep policy ``init``); :meth:`Scene.keep_awake` turns a spare that joins into a robot
+that never sleeps, as the field's robots are compiled (a sleeping tree would ignore its
+actuators). With ``spares=0`` (the default) the scene is exactly the one without the option.
+
 Island sleeping (MuJoCo 4, ``<flag sleep="enable"/>``): on by default. A body that sleeps is one
 whose island stayed below ``sleep_tolerance``; any contact or constraint with an awake body wakes
 it, so moving robots see the same world. tests/sim/test_scene.py checks that robot trajectories
@@ -18,6 +25,7 @@ with and without sleeping agree over a short horizon.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -28,7 +36,7 @@ import numpy as np
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.scenario import BRICK_COLORS, Layout
 from pgswarm.sim.arena import ArenaOptions, arena_spec
-from pgswarm.sim.placement import Placement, place
+from pgswarm.sim.placement import PARK_SPACING, Placement, park, place
 
 __all__ = ["ROBOT_ACTUATORS", "BrickIndex", "RobotIndex", "Scene", "SceneOptions", "build_scene"]
 
@@ -97,8 +105,9 @@ class Scene:
     Attributes:
         layout: the layout it was built from; seed: the placement seed; spec: the composed spec
         (do not recompile it behind the scene's back); model, data: MuJoCo's; robots: robot name
-        -> :class:`RobotIndex` in order r0, r1, ...; bricks: brick name -> :class:`BrickIndex`;
-        placement: the initial poses; dt: physics timestep [s].
+        -> :class:`RobotIndex` in order r0, r1, ..., the parked spares last; spares: the names of
+        the spare robots built parked outside the arena (empty unless asked for); bricks: brick
+        name -> :class:`BrickIndex`; placement: the initial poses; dt: physics timestep [s].
     """
 
     def __init__(
@@ -112,6 +121,7 @@ class Scene:
         placement: Placement,
         initial_qpos: np.ndarray,
         initial_ctrl: np.ndarray,
+        spares: tuple[str, ...] = (),
     ):
         self.layout = layout
         self.seed = seed
@@ -120,6 +130,7 @@ class Scene:
         self.data = mujoco.MjData(model)
         self.robots = robots
         self.bricks = bricks
+        self.spares = spares
         self.placement = placement
         self._initial_qpos = initial_qpos.copy()
         self._initial_ctrl = initial_ctrl.copy()
@@ -146,6 +157,13 @@ class Scene:
         """Advance n physics steps (n * dt seconds) with the current controls."""
         if n > 0:
             mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def keep_awake(self, robot: str) -> None:
+        """Make robot ``robot``'s tree one that never sleeps (a parked spare that joins the run:
+        asleep, it would ignore its actuators). Moving a sleeping body's free joint wakes it
+        (:meth:`set_free_pose` then :func:`mujoco.mj_forward`)."""
+        tree = int(self.model.body_treeid[self.robot(robot).body])
+        self.model.tree_sleep_policy[tree] = int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)
 
     def robot(self, name: str) -> RobotIndex:
         """The robot's index entry; raises PgswarmError naming the robots when unknown."""
@@ -391,11 +409,13 @@ def build_scene(
     bricks: Mapping[str, int] | None = None,
     seed: int = 0,
     options: SceneOptions | None = None,
+    spares: int = 0,
 ) -> Scene:
     """Compose and compile the scene of ``layout``.
 
     robots: robot count (None: the layout's ``robots``); bricks: colour -> count (None: the
-    layout's ``bricks``); seed: placement seed (robot and brick positions and yaws).
+    layout's ``bricks``); seed: placement seed (robot and brick positions and yaws); spares:
+    spare robots parked outside the arena (see the module doc; 0: none, the scene unchanged).
 
     Raises:
         ConfigError: bad counts or colours, a layout the twin cannot build, a crowded field.
@@ -412,6 +432,8 @@ def build_scene(
             raise ConfigError(f"bricks.{color} must be a non-negative integer, got {count!r}")
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ConfigError(f"seed must be an integer, got {seed!r}")
+    if isinstance(spares, bool) or not isinstance(spares, int) or spares < 0:
+        raise ConfigError(f"spares must be a non-negative integer, got {spares!r}")
     robot_factory, brick_factory = options.robot_spec, options.brick_spec
     if robot_factory is None or brick_factory is None:
         default_robot, default_brick = _default_factories()
@@ -440,6 +462,9 @@ def build_scene(
         )
     except ConfigError as exc:
         raise ConfigError(exc.detail, None, f"layouts.{layout.name}.field") from exc
+    if spares:
+        spacing = max(PARK_SPACING, 2 * robot_t.radius + options.clearance)
+        placement = dataclasses.replace(placement, spares=park(layout.arena, spares, spacing))
 
     _adopt_materials(spec, robot_factory(), "robot")
     _adopt_materials(spec, brick_factory(any_color), "brick")
@@ -455,14 +480,23 @@ def build_scene(
         _strip_materials(child)
         frame = spec.worldbody.add_frame(pos=[x, y, brick_t.lift], quat=_yaw_quat(yaw))
         frame.attach_body(child.body("brick"), f"{name}/", "")
+    for k, (x, y, yaw) in enumerate(placement.spares):
+        child = robot_factory()
+        _strip_keys(child)
+        _strip_materials(child)
+        frame = spec.worldbody.add_frame(pos=[x, y, robot_t.lift], quat=_yaw_quat(yaw))
+        frame.attach_body(child.body("base"), f"r{n_robots + k}/", "")
+        if options.sleep:
+            spec.body(f"r{n_robots + k}/base").sleep = mujoco.mjtSleepPolicy.mjSLEEP_INIT
 
-    groups = {f"r{i}": "robot" for i in range(n_robots)}
+    n_total = n_robots + spares
+    groups = {f"r{i}": "robot" for i in range(n_total)}
     groups.update({name: "brick" for name in placement.bricks})
     _redirect_materials(spec, groups)
     model = spec.compile()
     qpos = model.qpos0.copy()
     robot_index: dict[str, RobotIndex] = {}
-    for i in range(n_robots):
+    for i in range(n_total):
         prefix = f"r{i}/"
         body = model.body(prefix + "base").id
         free = _free_joint(model, body, f"robot r{i}")
@@ -512,4 +546,7 @@ def build_scene(
                 if model.actuator_ctrllimited[a]:
                     target = np.clip(target, *model.actuator_ctrlrange[a])
                 ctrl[a] = target
-    return Scene(layout, seed, spec, model, robot_index, brick_index, placement, qpos, ctrl)
+    spare_names = tuple(f"r{i}" for i in range(n_robots, n_total))
+    return Scene(
+        layout, seed, spec, model, robot_index, brick_index, placement, qpos, ctrl, spare_names
+    )

@@ -26,10 +26,22 @@ The world's own sensor (like the flat world's): :meth:`area_counts` counts the b
 each area from their true poses; :meth:`agents_near` says who is within the sensor's range.
 :meth:`remove_robot` takes a robot out of the run: it is halted and parked off the arena (a
 brick it held is put back in the field, as an operator would), and it no longer broadcasts,
-senses or counts. Robots cannot be added after construction (a new body needs a recompile):
-:meth:`add_robot` refuses. TwinWorld implements :class:`pgswarm.world.World`; deliveries are
+senses or counts. TwinWorld implements :class:`pgswarm.world.World`; deliveries are
 counted from the robots' typed skill events (:func:`pgswarm.core.events.delivery_of`).
 :meth:`remove_from_areas` is the adaptability experiment's disturbance, as in the flat world.
+
+Robots that join (:meth:`add_robot`; the robustness experiment's churn, ``agents+N``): the
+scene is compiled once, so a world that may gain robots is built with ``spares`` spare robots
+(at most :data:`MAX_SPARES`), parked at rest outside the arena (asleep with island sleeping;
+:func:`pgswarm.sim.placement.park`). Until it joins a spare is no part of the run: it is not in
+:attr:`robot_ids`, :meth:`positions` or :meth:`agents_near`, it neither broadcasts nor is heard,
+and it has no skills (nothing commands it). Joining is an operator's act, as in the paper (robots
+were added by hand): the next spare, with a fresh id (``r<N>``, ``r<N+1>``, ...: an id is never
+reused, so a newcomer's tokens cannot be taken for a removed robot's), is put at rest at an entry
+point just inside the arena (:meth:`entry_spot`: the free spot of the field nearest the south
+wall's middle), facing north, with fresh odometry, perception sources and skills, and then drives
+like any robot. It does not drive in through a gap in the wall (the walls have none). When the
+spares are used up, :attr:`can_add_robots` is False and :meth:`add_robot` refuses.
 """
 
 from __future__ import annotations
@@ -50,7 +62,7 @@ from pgswarm.core.bricks import (
 )
 from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
-from pgswarm.facts import BRICK_REST_Z
+from pgswarm.facts import BASE_RADIUS, BRICK_REST_Z
 from pgswarm.grasp import ArmKinematics, GraspConfig
 from pgswarm.scenario import BRICK_COLORS, Layout
 from pgswarm.sim.oracle_sources import (
@@ -71,6 +83,7 @@ from pgswarm.skills import (
 )
 
 __all__ = [
+    "MAX_SPARES",
     "OracleBricks",
     "OraclePose",
     "TruthBricks",
@@ -103,6 +116,20 @@ class TwinWorldConfig:
     drop_lift: float = 1e-4
     """A brick put on the floor starts this far [m] above resting (it settles without
     penetrating the floor)."""
+    entry_robot_clearance: float = 0.45
+    """Least distance [m] from an entry spot to every robot in the run (centre to centre)."""
+    entry_brick_clearance: float = BASE_RADIUS + 0.05
+    """Least distance [m] from an entry spot to every brick's centre (base radius + 5 cm)."""
+    entry_step: float = 0.05
+    """Spacing [m] of the grid of entry spots tried (nearest the south wall's middle first)."""
+
+
+MAX_SPARES = 16
+"""Most spare robots a twin is built with. Each is a full LoCoBot in the model: asleep, a parked
+spare is still not free to step (kinematics, sensors, broad phase): with 2 robots and 4 bricks,
+measured on a shared 2-core machine, the physics ran ~12-19k steps/s without spares, ~7.7k with 4
+and ~3-6k with 16. A run that might add more robots gets this many, and the adds beyond them are
+refused (and recorded by the runner)."""
 
 
 class TwinWorldError(PgswarmError):
@@ -125,6 +152,8 @@ class TwinWorld:
         noise_model: the oracle's noise model file (None: the shipped
             pgswarm/perception/noise_model.yaml); used by perception 'oracle' only.
         config: tolerances of the world's sensor and brick moves (None: the defaults).
+        spares: spare robots parked outside the arena for :meth:`add_robot` (0 to
+            :data:`MAX_SPARES`; 0: none, and the world is exactly the one without them).
     """
 
     def __init__(
@@ -142,6 +171,7 @@ class TwinWorld:
         grasp: GraspConfig | None = None,
         noise_model: str | Path | None = None,
         config: TwinWorldConfig | None = None,
+        spares: int = 0,
     ):
         if perception not in PERCEPTION_LEVELS:
             raise ConfigError(
@@ -153,69 +183,90 @@ class TwinWorld:
                 f"control_period must be a positive number [s], got {control_period!r}",
                 key="control_period",
             )
+        if isinstance(spares, bool) or not isinstance(spares, int) or not 0 <= spares <= MAX_SPARES:
+            raise ConfigError(
+                f"spares must be an integer in 0..{MAX_SPARES}, got {spares!r}", key="spares"
+            )
         self.layout = layout
         self.seed = seed
         self.config = config or TwinWorldConfig()
         self.perception = perception
         self.grasp_level = "physics"
         self.radio_range = radio_range
-        self.scene: Scene = build_scene(layout, robots, bricks, seed, options)
+        self.scene: Scene = build_scene(layout, robots, bricks, seed, options, spares=spares)
         self.substeps = max(1, round(control_period / self.scene.dt))
         self.dt = self.substeps * self.scene.dt
         self.tick = 0
         self.deliveries: list[Delivery] = []
         self._brick_names = list(self.scene.bricks)
-        kin = ArmKinematics()
-        noise = None
+        self._kin = ArmKinematics()
+        self._noise = None
         self.noise_label: str | None = None
         if perception == "oracle":
-            noise, self.noise_label = load_noise_model(noise_model)
-        detector = None
+            self._noise, self.noise_label = load_noise_model(noise_model)
+        self._detector = None
         if perception == "camera":
-            from pgswarm.perception.camera_sources import camera_sources
             from pgswarm.perception.detector.shipped import load_detector
 
-            detector = load_detector()
+            self._detector = load_detector()
+        self._configs = (drive, skills, grasp)
         self.robots: dict[str, TwinRobot] = {}
         self.skills: dict[str, RobotSkills] = {}
         self._tables: dict[str, NeighbourTable] = {}
         self._read: dict[str, int] = {}  # skill events counted so far, per robot
         self._rng = np.random.default_rng([seed, 1_000_003])
         self.parked: dict[str, None] = {}  # robots taken out of the run (remove_robot)
+        self.spares: list[str] = list(self.scene.spares)  # parked, not yet joined
+        """Spare robots still parked outside the arena, in the order they will join."""
+        self.entries: dict[str, tuple[float, float, float]] = {}
+        """Robots that joined during the run: id -> entry pose (x [m], y [m], yaw [rad])."""
         for i, name in enumerate(self.scene.robots):
-            robot = TwinRobot(self.scene, name)
-            table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
-            self.robots[name] = robot
-            self._tables[name] = table
-            pose: PoseSource
-            bricks_seen: BrickSource
-            if detector is not None:
-                pose, bricks_seen = camera_sources(robot, layout, detector)
-            elif perception == "oracle":
-                pose, bricks_seen = oracle_sources(robot, self._brick_names, seed, i, noise)
-            else:
-                pose, bricks_seen = TruthPose(robot), TruthBricks(robot, self._brick_names)
-            self.skills[name] = RobotSkills(
-                robot,
-                layout,
-                pose,
-                bricks_seen,
-                table,
-                np.random.default_rng([seed, i]),
-                dt=self.dt,
-                drive=drive,
-                config=skills,
-                grasp=grasp,
-                kinematics=kin,
-            )
-            self._read[name] = 0
+            if name not in self.scene.spares:
+                self._equip(name, i)
         self._broadcast()
+
+    def _equip(self, name: str, index: int) -> None:
+        """Give scene robot ``name`` (the ``index``-th of the scene) a TwinRobot, a neighbour
+        table, the perception sources of the world's level (fresh: a camera source brings its own
+        new filter) and a RobotSkills; from now on it is stepped."""
+        drive, skills, grasp = self._configs
+        robot = TwinRobot(self.scene, name)
+        table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
+        self.robots[name] = robot
+        self._tables[name] = table
+        pose: PoseSource
+        bricks_seen: BrickSource
+        if self._detector is not None:
+            from pgswarm.perception.camera_sources import camera_sources
+
+            pose, bricks_seen = camera_sources(robot, self.layout, self._detector)
+        elif self.perception == "oracle":
+            pose, bricks_seen = oracle_sources(
+                robot, self._brick_names, self.seed, index, self._noise
+            )
+        else:
+            pose, bricks_seen = TruthPose(robot), TruthBricks(robot, self._brick_names)
+        self.skills[name] = RobotSkills(
+            robot,
+            self.layout,
+            pose,
+            bricks_seen,
+            table,
+            np.random.default_rng([self.seed, index]),
+            dt=self.dt,
+            drive=drive,
+            config=skills,
+            grasp=grasp,
+            kinematics=self._kin,
+        )
+        self._read[name] = 0
 
     # ----------------------------------------------------------------- robots
 
     @property
     def robot_ids(self) -> list[str]:
-        """Names of the robots in the run, r0, r1, ... (removed ones left out)."""
+        """Names of the robots in the run, r0, r1, ... in the order they joined (removed ones
+        and parked spares left out)."""
         return [n for n in self.robots if n not in self.parked]
 
     @property
@@ -230,8 +281,9 @@ class TwinWorld:
 
     @property
     def can_add_robots(self) -> bool:
-        """False: the twin builds its robots once (a new body needs a recompile)."""
-        return False
+        """Whether a spare robot is left to join (the twin builds its robots once: only the
+        ``spares`` it was built with can join)."""
+        return bool(self.spares)
 
     @property
     def time(self) -> float:
@@ -247,15 +299,76 @@ class TwinWorld:
         return self.skills[robot_id]
 
     def add_robot(self) -> str:
-        """Refused: robots cannot join a running twin yet (the scene is compiled once).
+        """Bring the next parked spare into the run (see the module doc); returns its id.
+
+        The spare is put at rest at :meth:`entry_spot`, facing north, kept awake from now on,
+        and given fresh odometry, perception sources and skills; the robots in the run hear
+        it from this tick on. :attr:`entries` records where it entered.
 
         Raises:
-            TwinWorldError: always.
+            TwinWorldError: no spare left (the world was built with too few), or no entry spot
+                is free now.
         """
-        raise TwinWorldError(
-            "the twin builds its robots once and cannot add one during a run; robots in the "
-            f"run: {choices(self.robot_ids)}"
+        if not self.spares:
+            built = len(self.scene.spares)
+            raise TwinWorldError(
+                f"no spare robot left to join: the twin was built with {built} (TwinWorld "
+                f"spares=, at most {MAX_SPARES}){', all joined' if built else ''}; robots in "
+                f"the run: {choices(self.robot_ids)}"
+            )
+        x, y = self.entry_spot()
+        name = self.spares.pop(0)
+        heading = math.pi / 2
+        self.scene.keep_awake(name)
+        self.scene.set_free_pose(name, x, y, heading)
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+        self._equip(name, list(self.scene.robots).index(name))
+        self.entries[name] = (x, y, heading)
+        self._broadcast()
+        return name
+
+    def entry_spot(self) -> tuple[float, float]:
+        """Where a joining robot enters (x [m], y [m]): the free spot nearest the middle of the
+        south wall just inside the arena, i.e. nearest the point at the field's middle x one base
+        radius (+2 cm) in from the field's south edge, among the points of a grid of
+        ``config.entry_step`` (5 cm) over the field (inset by that margin). Free: at least
+        ``config.entry_robot_clearance`` (0.45 m) from every robot in the run and
+        ``config.entry_brick_clearance`` (base radius + 5 cm) from every brick's centre.
+
+        Raises:
+            TwinWorldError: no grid point is free (the message says how many were tried).
+        """
+        cfg = self.config
+        field = self.layout.field
+        margin = BASE_RADIUS + 0.02
+        lo = np.asarray(field.low, float) + margin
+        hi = np.maximum(np.asarray(field.high, float) - margin, lo)
+        cx = float(np.clip(field.center[0], lo[0], hi[0]))
+        xs = cx + cfg.entry_step * np.arange(
+            -int((cx - lo[0]) / cfg.entry_step + 1e-9),
+            int((hi[0] - cx) / cfg.entry_step + 1e-9) + 1,
         )
+        ys = np.arange(lo[1], hi[1] + 1e-9, cfg.entry_step)
+        grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+        home = np.array([cx, lo[1]])
+        grid = grid[np.argsort(np.hypot(*(grid - home).T), kind="stable")]
+        free = np.ones(len(grid), bool)
+        robots = np.array(list(self.positions().values()), float).reshape(-1, 2)
+        if robots.size:
+            gap = np.hypot(*(grid[:, None, :] - robots[None, :, :]).transpose(2, 0, 1))
+            free &= gap.min(axis=1) >= cfg.entry_robot_clearance
+        bricks = np.array([self.scene.brick_pose(n)[:2] for n in self._brick_names], float)
+        if bricks.size:
+            gap = np.hypot(*(grid[:, None, :] - bricks[None, :, :]).transpose(2, 0, 1))
+            free &= gap.min(axis=1) >= cfg.entry_brick_clearance
+        if not free.any():
+            raise TwinWorldError(
+                f"no free entry spot for a joining robot: all {len(grid)} spots of the field "
+                f"tried are within {cfg.entry_robot_clearance} m of a robot or "
+                f"{cfg.entry_brick_clearance:.3f} m of a brick"
+            )
+        x, y = grid[int(np.argmax(free))]
+        return (float(x), float(y))
 
     def remove_robot(self, robot_id: str) -> None:
         """Take robot ``robot_id`` out of the run: halt it, put a brick it holds back in the

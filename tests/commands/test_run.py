@@ -64,10 +64,28 @@ def test_tick_limit_exit_code(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert "NOT completed: tick limit reached" in capsys.readouterr().out
 
 
+def test_the_twin_runs_churn(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The twin once refused churn; now spare robots join it (a short run to the tick limit)."""
+    out_json = tmp_path / "t.json"
+    code = main(
+        [
+            *("run", "brick_layering", "--world", "twin", "--agents", "2", "--perception"),
+            *("truth", "--bricks-per-area", "1", "--events", "churn:100:2-4"),
+            *("--max-ticks", "150", "--json", str(out_json), "--quiet"),
+        ]
+    )
+    assert code == 4  # EXIT_TICK_LIMIT
+    data = json.loads(out_json.read_text())
+    (churn,) = data["events"]
+    assert churn["kind"] == "churn" and churn["tick"] == 100
+    # at LO the count must go up: spare r2 joins (the printed event line says where)
+    assert churn["agents"] == 3 and [j["id"] for j in churn["joined"]] == ["r2"]
+    assert "joined=[{'id': 'r2', 'at': [" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--world", "twin", "--events", "churn:500:2-4"], "cannot add agents during a run"),
         (["--events", "remove-red@later"], "valid forms: remove-COLOUR@stepK[+D]"),
         (["--layout", "tiny"], "no layout 'tiny'; layouts: 'large', 'physical'"),
         (["--bricks-per-area", "0"], "bricks per area must be >= 1"),
