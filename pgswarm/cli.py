@@ -12,7 +12,16 @@ from pgswarm.errors import PgswarmError
 from pgswarm.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
 
 # Subcommand modules under pgswarm/commands/, in the order --help lists them.
-COMMANDS: tuple[str, ...] = ("bench", "demo", "detector", "perception", "plan", "run", "view")
+COMMANDS: tuple[str, ...] = (
+    "bench",
+    "demo",
+    "detector",
+    "experiment",
+    "perception",
+    "plan",
+    "run",
+    "view",
+)
 
 
 def _epilog() -> str:

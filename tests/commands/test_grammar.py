@@ -34,6 +34,7 @@ def test_the_leaves_are_all_the_commands() -> None:
         "bench",
         "demo",
         "detector",
+        "experiment",
         "perception",
         "plan",
         "run",

@@ -1,0 +1,65 @@
+"""The paper's experiments over many runs (section 4): scalability, robustness, adaptability.
+
+- :mod:`~pgswarm.experiments.specs`: each experiment's treatments, measure and the paper's
+  numbers, as data;
+- :mod:`~pgswarm.experiments.sweep`: seeds from a base seed, one run to one row, a local
+  process pool;
+- :mod:`~pgswarm.experiments.store`: ``runs.csv``, a row per finished run, resumable;
+- :mod:`~pgswarm.experiments.summary`: per-group statistics beside the paper's numbers;
+- :mod:`~pgswarm.experiments.figure`: the figure in the style of the paper's.
+
+``pgswarm experiment NAME`` (pgswarm/commands/experiment.py) puts them together. Importing this
+package imports none of them (nor the runner): names load on first use.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from pgswarm._lazy import lazy_exports
+
+_EXPORTS = {
+    "NAMES": "pgswarm.experiments.specs",
+    "ExperimentSpec": "pgswarm.experiments.specs",
+    "Group": "pgswarm.experiments.summary",
+    "Job": "pgswarm.experiments.sweep",
+    "RunStore": "pgswarm.experiments.store",
+    "Treatment": "pgswarm.experiments.specs",
+    "draw_figure": "pgswarm.experiments.figure",
+    "format_table": "pgswarm.experiments.summary",
+    "jobs_for": "pgswarm.experiments.sweep",
+    "run_job": "pgswarm.experiments.sweep",
+    "run_seeds": "pgswarm.experiments.sweep",
+    "spec": "pgswarm.experiments.specs",
+    "summarise": "pgswarm.experiments.summary",
+    "sweep": "pgswarm.experiments.sweep",
+    "write_summary": "pgswarm.experiments.summary",
+}
+
+if TYPE_CHECKING:
+    from pgswarm.experiments.figure import draw_figure
+    from pgswarm.experiments.specs import NAMES, ExperimentSpec, Treatment, spec
+    from pgswarm.experiments.store import RunStore
+    from pgswarm.experiments.summary import Group, format_table, summarise, write_summary
+    from pgswarm.experiments.sweep import Job, jobs_for, run_job, run_seeds, sweep
+
+__all__ = [
+    "NAMES",
+    "ExperimentSpec",
+    "Group",
+    "Job",
+    "RunStore",
+    "Treatment",
+    "draw_figure",
+    "format_table",
+    "jobs_for",
+    "run_job",
+    "run_seeds",
+    "spec",
+    "summarise",
+    "sweep",
+    "write_summary",
+]
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,0 +1,80 @@
+"""runs.csv: rows appended as runs end, resumable, refusing a folder with other settings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from pgswarm.errors import InputError
+from pgswarm.experiments.store import COLUMNS, RunStore, format_periods, parse_periods
+
+CONFIG = {"experiment": "scalability", "world": "flat", "max_ticks": 100}
+
+
+def _row(treatment: str, seed: int, outcome: str = "completed") -> dict[str, object]:
+    return {
+        "experiment": "scalability",
+        "world": "flat",
+        "treatment": treatment,
+        "seed": seed,
+        "outcome": outcome,
+        "completed": outcome == "completed",
+        "ticks": 10,
+        "sim_s": 2.0,
+    }
+
+
+def test_rows_are_appended_and_read_back(tmp_path: Path) -> None:
+    store = RunStore(tmp_path / "exp")
+    store.open(CONFIG)
+    store.append(_row("4", 1))
+    store.append(_row("8", 1, "tick_limit"))
+    text = store.path.read_text().splitlines()
+    assert text[0] == ",".join(COLUMNS) and len(text) == 3
+    rows = store.rows()
+    assert [r["treatment"] for r in rows] == ["4", "8"]
+    assert rows[0]["completed"] == "true" and rows[1]["completed"] == "false"
+    assert rows[0]["sim_s"] == "2" and rows[0]["message"] == ""
+    assert store.done() == {("4", 1), ("8", 1)}
+
+
+def test_resume_keeps_rows_and_retries_refused_ones(tmp_path: Path) -> None:
+    store = RunStore(tmp_path)
+    store.open(CONFIG)
+    store.append(_row("4", 1))
+    store.append(_row("4", 2, "refused"))
+    again = RunStore(tmp_path)
+    again.open(CONFIG)
+    assert [(r["seed"], r["outcome"]) for r in again.rows()] == [("1", "completed")]
+    assert again.done() == {("4", 1)}
+
+
+def test_other_settings_are_refused_and_force_starts_afresh(tmp_path: Path) -> None:
+    store = RunStore(tmp_path)
+    store.open(CONFIG)
+    store.append(_row("4", 1))
+    with pytest.raises(InputError, match=r"other settings \(max_ticks 100 there, 200 now\)"):
+        RunStore(tmp_path).open({**CONFIG, "max_ticks": 200})
+    fresh = RunStore(tmp_path)
+    fresh.open({**CONFIG, "max_ticks": 200}, force=True)
+    assert fresh.rows() == []
+
+
+def test_a_file_is_not_a_folder(tmp_path: Path) -> None:
+    f = tmp_path / "x"
+    f.write_text("")
+    with pytest.raises(InputError, match="expected a folder"):
+        RunStore(f).open(CONFIG)
+
+
+def test_periods_round_trip() -> None:
+    periods = [
+        {"start": 0, "end": 500, "agents": 16, "deliveries": 30},
+        {"start": 500, "end": 500, "agents": 8, "deliveries": 0},  # empty: left out
+        {"start": 500, "end": 740, "agents": 8, "deliveries": 7},
+    ]
+    text = format_periods(periods)
+    assert text == "16:30:500;8:7:240"
+    assert parse_periods(text) == [(16, 30, 500), (8, 7, 240)]
+    assert parse_periods("") == []
