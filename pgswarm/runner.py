@@ -64,6 +64,7 @@ from pgswarm.core.bricks import PERCEPTION_LEVELS, PerceptionLevel
 from pgswarm.core.skills import FIELD
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
+from pgswarm.facts import BASE_RADIUS
 from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario, slot_fit_error
 from pgswarm.world import World
 
@@ -772,8 +773,6 @@ def _check_events_and_sizes(
     """Refuse, before anything is built: an event tick beyond ``max_ticks``; more robots than
     fit the field (or :data:`MAX_AGENTS`); fewer bricks of a colour than the areas the initial
     plan fills with it hold."""
-    from pgswarm.flat.world import LOCOBOT_RADIUS
-
     limit = opts.max_ticks
     for e in events:
         if isinstance(e, CountEvent):
@@ -790,7 +789,7 @@ def _check_events_and_sizes(
             )
     layout = scenario.layout(layout_name)
     width, depth = layout.field.size
-    diameter = 2 * LOCOBOT_RADIUS
+    diameter = 2 * BASE_RADIUS
     fit = min(MAX_AGENTS, int(width // diameter) * int(depth // diameter))
     most = n_agents + sum(e.delta for e in events if isinstance(e, CountEvent) and e.delta > 0)
     churn_hi = max((e.hi for e in events if isinstance(e, ChurnEvent)), default=0)
@@ -799,7 +798,7 @@ def _check_events_and_sizes(
             raise ConfigError(
                 f"{count} robots do not fit the field of layout '{layout_name}' "
                 f"({width:g} x {depth:g} m holds at most {fit} robots of radius "
-                f"{LOCOBOT_RADIUS} m)",
+                f"{BASE_RADIUS} m)",
                 key=key,
             )
     plan = program.plan_for(program.problem.initial)
