@@ -229,7 +229,8 @@ def run_command(args: argparse.Namespace) -> int:
             f"fidelity={result.fidelity} agents={result.agents_initial} seed={result.seed}: "
             f"{_STATES[result.outcome]}"
         )
-        print(f"  ticks to completion: {result.ticks} ({result.ticks * result.dt:.0f} s simulated)")
+        label = "ticks to completion" if result.completed else "ticks run"
+        print(f"  {label}: {result.ticks} ({result.ticks * result.dt:.0f} s simulated)")
         by = ", ".join(
             f"{area} {colour} {n}"
             for area, cols in sorted(result.deliveries.items())
