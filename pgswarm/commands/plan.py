@@ -8,6 +8,10 @@ stdout, or with ``--json PATH`` written atomically to PATH with its ``meta``.
 its other problem files (a path, or a name under ``scenarios/NAME/problems/`` such as
 ``after_step2``).
 
+``--strict``: the pedantic PDDL reading (a type declared twice, a repeated parameter name in a
+predicate, ``(aircraft?a)``, an undeclared ``(total-cost)`` are errors). ``--features``: the
+table of supported PDDL features, then exit.
+
 Exit codes: 0 with a plan, 3 (:data:`~pgswarm.exit_codes.EXIT_UNSOLVABLE`) for an unsolvable
 problem, 1 for bad input, 2 for a command-line usage error.
 """
@@ -24,7 +28,7 @@ from pgswarm.commands._common import HelpFormatter, add_force, add_quiet, exit_e
 from pgswarm.errors import InputError
 from pgswarm.exit_codes import EXIT_UNSOLVABLE
 
-__all__ = ["EXIT_UNSOLVABLE", "register", "resolve_files", "run"]
+__all__ = ["EXIT_UNSOLVABLE", "features_table", "register", "resolve_files", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,7 +38,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="plan a PDDL domain + problem with GraphPlan (step-optimal parallel plan)",
         description=(
             "Parse a PDDL domain and problem (STRIPS, typing, negative preconditions, "
-            "equality), ground them and run GraphPlan. Prints one line per step with the "
+            "equality, constants, action costs; see --features), ground them and run "
+            "GraphPlan. Prints one line per step with the "
             "step's parallel actions side by side, or JSON with --json. Exit code 0 with a "
             f"plan, {EXIT_UNSOLVABLE} when the problem is unsolvable, 1 on bad input."
         ),
@@ -60,6 +65,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_force(p)
     add_quiet(p)
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="pedantic PDDL reading: refuse what other planners accept (a type declared twice, "
+        "a repeated parameter name in a predicate, '(aircraft?a)', an undeclared total-cost)",
+    )
+    p.add_argument(
+        "--features",
+        action="store_true",
+        help="print the supported PDDL features (requirements) and exit",
+    )
     p.add_argument(
         "--no-symmetry",
         action="store_true",
@@ -113,6 +129,9 @@ def run(args: argparse.Namespace) -> int:
     from pgswarm.planning import UnsolvableError, load_problem, make_plan
     from pgswarm.results import check_input_size, check_output, metadata, utc_now, write_json
 
+    if getattr(args, "features", False):
+        print(features_table())
+        return 0
     started_utc, start = utc_now(), time.perf_counter()
     files = list(args.files)
     if args.json is not None and args.json.endswith(".pddl"):
@@ -126,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     for path in (domain, problem_path):
         if path.is_file():
             check_input_size(path)
-    problem = load_problem(domain, problem_path)
+    problem = load_problem(domain, problem_path, strict=bool(getattr(args, "strict", False)))
 
     def emit(data: Mapping[str, object]) -> None:
         if out is None:
@@ -163,12 +182,31 @@ def run(args: argparse.Namespace) -> int:
         print(plan.format())
     if getattr(args, "quiet", False):
         return 0
+    cost = f", total cost {plan.info['cost']:g}" if "cost" in plan.info else ""
     print(
         f"; {problem.name} ({problem.domain_name}): {len(plan)} steps, "
-        f"{len(plan.actions())} actions, planned in {plan.info['time_s'] * 1e3:.1f} ms",
+        f"{len(plan.actions())} actions{cost}, planned in {plan.info['time_s'] * 1e3:.1f} ms",
         file=sys.stderr,
     )
     return 0
+
+
+def features_table() -> str:
+    """The supported PDDL features as an aligned text table (``--features``)."""
+    from pgswarm.planning.pddl import FEATURES
+
+    rows = [("feature", "supported", "notes"), *FEATURES]
+    w0 = max(len(r[0]) for r in rows)
+    w1 = max(len(r[1]) for r in rows)
+    lines = [f"{a:<{w0}}  {b:<{w1}}  {c}" for a, b, c in rows]
+    lines.insert(1, f"{'-' * w0}  {'-' * w1}  {'-' * 5}")
+    lines.append(
+        "Plans are step-optimal (fewest parallel steps; actions in a step never interfere, "
+        "a deleted-and-re-added atom counts as deleted). With action costs the total cost is "
+        "reported and cheaper achievers are preferred among step-optimal plans, without a "
+        "cost-optimality guarantee."
+    )
+    return "\n".join(lines)
 
 
 def _identity(path: Path) -> object:

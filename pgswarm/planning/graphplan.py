@@ -28,7 +28,7 @@ from collections.abc import Iterator
 
 from pgswarm.planning.atoms import Action, Atom
 from pgswarm.planning.errors import PlanningError, UnsolvableError
-from pgswarm.planning.grounding import Task
+from pgswarm.planning.grounding import GroundAction, Task
 from pgswarm.planning.plan import ParallelPlan, Step
 
 __all__ = ["graphplan", "symmetry_classes"]
@@ -78,11 +78,14 @@ class _Encoding:
             self.missing_pre.append(any(a not in pos for a in ga.pre_pos))
             self.pre.append(mask(ga.pre_pos, pos) | mask(ga.pre_neg, neg))
             self.add.append(mask(ga.add, pos) | mask(ga.delete, neg))
-            self.dele.append(mask(ga.delete, pos) | mask(ga.add, neg))
+            # Interference counts an atom deleted and re-added as deleted (a lock atom).
+            self.dele.append(mask(ga.deletes_all, pos) | mask(ga.add, neg))
         for f in range(F):
             self.pre.append(1 << f)
             self.add.append(1 << f)
             self.dele.append(0)
+        self.cost = [ga.cost for ga in task.actions] + [0.0] * F
+        self.has_costs = task.has_costs and any(c > 0 for c in self.cost)
         self.pre_bits = [list(_bits(p)) for p in self.pre]
         self.init = mask(task.initial, pos) | sum(
             1 << i for a, i in neg.items() if a not in task.initial
@@ -213,6 +216,15 @@ def _signature(task: Task, obj: str) -> tuple[tuple[str, str, int], ...]:
     return tuple(sorted(out))
 
 
+def _mentions(ga: GroundAction, o1: str, o2: str) -> bool:
+    """Whether an atom of ``ga`` names o1 or o2 (a domain constant in the schema's atoms)."""
+    return any(
+        o1 in a.args or o2 in a.args
+        for atoms in (ga.pre_pos, ga.pre_neg, ga.add, ga.delete, ga.readd)
+        for a in atoms
+    )
+
+
 def _swap_is_automorphism(task: Task, o1: str, o2: str) -> bool:
     def sw(args: tuple[str, ...]) -> tuple[str, ...]:
         return tuple(o2 if x == o1 else o1 if x == o2 else x for x in args)
@@ -225,7 +237,7 @@ def _swap_is_automorphism(task: Task, o1: str, o2: str) -> bool:
     if sw_atoms(task.initial) != task.initial:
         return False
     for ga in task.actions:
-        if o1 not in ga.args and o2 not in ga.args:
+        if o1 not in ga.args and o2 not in ga.args and not _mentions(ga, o1, o2):
             continue
         image = task.action(Action(ga.name, sw(ga.args)))
         if image is None:
@@ -235,6 +247,8 @@ def _swap_is_automorphism(task: Task, o1: str, o2: str) -> bool:
             or image.pre_neg != sw_atoms(ga.pre_neg)
             or image.add != sw_atoms(ga.add)
             or image.delete != sw_atoms(ga.delete)
+            or image.readd != sw_atoms(ga.readd)
+            or image.cost != ga.cost
         ):
             return False
     return True
@@ -324,6 +338,7 @@ class _Search:
         self.graph = graph
         self.canon = canon
         self.nogoods: list[set[int]] = []
+        self.raw: list[set[int]] = []  # goal sets as met (not canonical) known to fail
         self.nodes = 0
         self.memo_hits = 0
 
@@ -343,6 +358,8 @@ class _Search:
         ach = self.graph.ach[k - 1]
         amut = self.graph.amutex[k - 1]
         add, pre = enc.add, enc.pre
+        cost = enc.cost
+        cost_key = (lambda a: (cost[a], a)) if enc.has_costs else None
         stack: list[tuple[int, int, int, int]] = [(goals, 0, 0, 0)]
         while stack:
             remaining, chosen, excluded, sub = stack.pop()
@@ -368,7 +385,8 @@ class _Search:
                 continue
             noop = A + best_g
             real = best_c & ~(1 << noop)
-            for a in sorted(_bits(real), reverse=True):
+            order = sorted(_bits(real), key=cost_key, reverse=True) if cost_key else None
+            for a in order if order is not None else sorted(_bits(real), reverse=True):
                 stack.append(
                     (remaining & ~add[a], chosen | (1 << a), excluded | amut[a], sub | pre[a])
                 )
@@ -382,11 +400,24 @@ class _Search:
         """Chosen-action masks for action levels 0..k-1 reaching ``goals`` at level k."""
         if k == 0:
             return [] if not (goals & ~self.graph.props[0]) else None
-        key = goals if self.canon is None else self.canon(goals)
         memo = self.nogood_set(k)
-        if key in memo:
-            self.memo_hits += 1
-            return None
+        if self.canon is None:
+            key = goals
+            if key in memo:
+                self.memo_hits += 1
+                return None
+        else:
+            while len(self.raw) <= k:
+                self.raw.append(set())
+            raw = self.raw[k]
+            if goals in raw:  # skips the canonical form, the costly part of a memo hit
+                self.memo_hits += 1
+                return None
+            key = self.canon(goals)
+            if key in memo:
+                self.memo_hits += 1
+                raw.add(goals)
+                return None
         self.nodes += 1
         for chosen, sub in self.assignments(k, goals):
             found = self.solve(sub, k - 1)
@@ -394,7 +425,44 @@ class _Search:
                 found.append(chosen)
                 return found
         memo.add(key)
+        if self.canon is not None:
+            self.raw[k].add(goals)
         return None
+
+
+def _runs(task: Task, steps: list[list[int]]) -> bool:
+    """Whether the steps (action ids, pairwise non-interfering) reach the goal from the start."""
+    state = set(task.initial)
+    for step in steps:
+        acts = [task.actions[a] for a in step]
+        if not all(ga.applicable(state) for ga in acts):
+            return False
+        for ga in acts:
+            state -= ga.delete
+        for ga in acts:
+            state |= ga.add
+    return task.goal_reached(state)
+
+
+def _eliminate(task: Task, steps: list[list[int]]) -> list[list[int]]:
+    """Drop actions the plan does not need, costliest first (greedy action elimination).
+
+    Removing an action never makes two others interfere, so each candidate is checked by
+    simulation alone. Keeps the number of steps (it is already the fewest possible).
+    """
+    order = sorted(
+        ((i, a) for i, s in enumerate(steps) for a in s),
+        key=lambda ia: (-task.actions[ia[1]].cost, ia[0], ia[1]),
+    )
+    current = [list(s) for s in steps]
+    for i, a in order:
+        if task.actions[a].cost <= 0:
+            break
+        trial = [list(s) for s in current]
+        trial[i].remove(a)
+        if _runs(task, trial):
+            current = trial
+    return current
 
 
 def graphplan(task: Task, *, symmetry: bool = True, max_steps: int | None = None) -> ParallelPlan:
@@ -405,7 +473,14 @@ def graphplan(task: Task, *, symmetry: bool = True, max_steps: int | None = None
     max_steps: give up with PlanningError beyond this many steps (None: run to the
         termination test).
     Raises UnsolvableError when no plan exists. ``plan.info`` holds planner, levels, nodes,
-    nogoods, memo_hits, symmetry (class sizes) and time_s [s].
+    nogoods, memo_hits, symmetry (class sizes) and time_s [s]; with action costs also cost
+    (the plan's total cost) and cost_first_found.
+
+    Action costs: the plan is step-optimal whatever the costs. Among plans with that many
+    steps it is not guaranteed the cheapest: the backward search tries cheaper achievers first
+    (after the no-op), and a post-pass drops, costliest first, every action whose removal
+    leaves a valid plan; so the cost is at most that of the first plan found and no single
+    action can be removed from it.
     """
     t0 = time.perf_counter()
     enc = _Encoding(task)
@@ -422,9 +497,14 @@ def graphplan(task: Task, *, symmetry: bool = True, max_steps: int | None = None
         if not absent and clash is None:
             found = search.solve(enc.goal, depth)
             if found is not None:
+                chosen = [[a for a in _bits(m) if a < enc.A] for m in found]
+                first_cost = sum(enc.cost[a] for s in chosen for a in s)
+                if enc.has_costs:
+                    chosen = _eliminate(task, chosen)
                 steps = tuple(
-                    Step(tuple(task.actions[a].action for a in _bits(m) if a < enc.A))
-                    for m in found
+                    Step(tuple(task.actions[a].action for a in s))
+                    for s in chosen
+                    if s or not enc.has_costs
                 )
                 info = {
                     "planner": "graphplan",
@@ -435,6 +515,9 @@ def graphplan(task: Task, *, symmetry: bool = True, max_steps: int | None = None
                     "symmetry": [len(c) for c in classes],
                     "time_s": time.perf_counter() - t0,
                 }
+                if task.has_costs:
+                    info["cost"] = sum(enc.cost[a] for s in chosen for a in s)
+                    info["cost_first_found"] = first_cost
                 return ParallelPlan(steps, info)
         flat = graph.levelled
         if flat is not None and depth > flat:

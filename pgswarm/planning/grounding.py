@@ -3,13 +3,15 @@
 Reachability is the relaxed fixpoint from the initial state (delete effects and negative
 preconditions on fluents ignored): only atoms that some sequence of actions could make true and
 actions whose positive preconditions are all such atoms are kept. Negative preconditions on
-static predicates (never in an effect) and equality constraints are decided here.
+static predicates (never in an effect) and equality constraints are decided here. Action costs
+are evaluated here from the problem's numeric init (an action whose cost term has no value is
+not applicable, as in PDDL, and is dropped).
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 from functools import cached_property
@@ -27,7 +29,10 @@ class GroundAction:
     """A STRIPS action with its ground precondition and effects.
 
     ``delete`` never overlaps ``add`` (PDDL applies deletes first, so an atom both deleted and
-    added ends up true).
+    added ends up true): ``delete`` is what the action makes false. ``readd`` holds the atoms
+    the action deletes and adds again (a lock such as ``(channel_free ?c)``): they end up true,
+    but under the standard parallel semantics they count as deleted, so two actions that both
+    re-add a lock interfere (:attr:`deletes_all`). cost: what the action adds to total-cost.
     """
 
     action: Action
@@ -35,6 +40,13 @@ class GroundAction:
     pre_neg: frozenset[Atom]
     add: frozenset[Atom]
     delete: frozenset[Atom]
+    readd: frozenset[Atom] = frozenset()
+    cost: float = 0.0
+
+    @property
+    def deletes_all(self) -> frozenset[Atom]:
+        """Every atom the action deletes, re-added ones included (for interference)."""
+        return self.delete | self.readd if self.readd else self.delete
 
     @property
     def name(self) -> str:
@@ -64,6 +76,7 @@ class Task:
 
     facts: every reachable atom, sorted (the initial atoms included).
     actions: every reachable ground action, sorted by (name, args).
+    has_costs: whether the domain has action costs (``(increase (total-cost) ...)``).
     """
 
     name: str
@@ -72,6 +85,7 @@ class Task:
     initial: frozenset[Atom]
     goal_pos: frozenset[Atom]
     goal_neg: frozenset[Atom]
+    has_costs: bool = False
 
     def action(self, action: Action) -> GroundAction | None:
         """The ground action named ``action``, or None when it is not reachable."""
@@ -97,21 +111,36 @@ def _equalities_hold(schema: Schema, binding: dict[str, str]) -> bool:
     return all(binding.get(a, a) != binding.get(b, b) for a, b in schema.pre.neq)
 
 
-def _build(schema: Schema, binding: dict[str, str]) -> GroundAction:
+def _cost(schema: Schema, binding: dict[str, str], numbers: Mapping[Atom, float]) -> float | None:
+    """The action's cost; None when a cost term has no value in the init."""
+    cost = schema.cost
+    for term in schema.cost_terms:
+        value = numbers.get(Atom(term.predicate, tuple(binding.get(x, x) for x in term.args)))
+        if value is None:
+            return None
+        cost += value
+    return cost
+
+
+def _build(schema: Schema, binding: dict[str, str], cost: float = 0.0) -> GroundAction:
     add = _subst(schema.add, binding)
+    delete = _subst(schema.delete, binding)
     return GroundAction(
         Action(schema.name, tuple(binding[p] for p in schema.params)),
         _subst(schema.pre.pos, binding),
         _subst(schema.pre.neg, binding),
         add,
-        _subst(schema.delete, binding) - add,
+        delete - add,
+        delete & add,
+        cost,
     )
 
 
 def instantiate(problem: PlanningProblem, action: Action) -> GroundAction | None:
     """The ground action for ``action`` from its schema, reachable or not.
 
-    Returns None when the arguments violate the schema's equality constraints. Raises
+    Returns None when the arguments violate the schema's equality constraints (or the action's
+    cost term has no value in the problem's init). Raises
     PddlError for an unknown schema, wrong arity, an undefined object or a type mismatch.
     """
     schema = problem.domain.schemas.get(action.name)
@@ -138,25 +167,97 @@ def instantiate(problem: PlanningProblem, action: Action) -> GroundAction | None
     binding = dict(zip(schema.params, action.args, strict=True))
     if not _equalities_hold(schema, binding):
         return None
-    return _build(schema, binding)
+    cost = _cost(schema, binding, problem.numbers)
+    if cost is None:
+        return None
+    return _build(schema, binding, cost)
+
+
+class _Index:
+    """The atoms reached so far, with lookup tables by bound argument positions (one round)."""
+
+    def __init__(self, reached: dict[str, set[tuple[str, ...]]]):
+        self.reached = reached
+        self._distinct: dict[tuple[str, int], int] = {}
+        self._tables: dict[tuple[str, tuple[int, ...]], dict[tuple[str, ...], list]] = {}
+
+    def distinct(self, pred: str, j: int) -> int:
+        """How many different values argument j of ``pred`` takes (at least 1)."""
+        key = (pred, j)
+        n = self._distinct.get(key)
+        if n is None:
+            n = max(1, len({args[j] for args in self.reached.get(pred, ())}))
+            self._distinct[key] = n
+        return n
+
+    def table(self, pred: str, bound: tuple[int, ...]) -> dict[tuple[str, ...], list]:
+        """The tuples of ``pred`` keyed by their values at the ``bound`` positions."""
+        key = (pred, bound)
+        t = self._tables.get(key)
+        if t is None:
+            t = {}
+            for args in sorted(self.reached.get(pred, ())):
+                t.setdefault(tuple(args[j] for j in bound), []).append(args)
+            self._tables[key] = t
+        return t
+
+
+def _join_order(
+    schema: Schema, index: _Index
+) -> list[tuple[LiftedAtom, tuple[int, ...], tuple[int, ...]]] | None:
+    """The positive preconditions in a selective join order: (atom, bound, free positions).
+
+    Greedy: next the atom with the fewest expected matches given the variables bound so far
+    (its size over the distinct values of its bound positions). None when an atom has no match.
+    """
+    bound_vars: set[str] = set()
+    left = list(schema.pre.pos)
+    out = []
+    while left:
+        best: tuple[float, int] | None = None
+        for i, atom in enumerate(left):
+            n = len(index.reached.get(atom.predicate, ()))
+            if n == 0:
+                return None
+            est = float(n)
+            for j, t in enumerate(atom.args):
+                if not t.startswith("?") or t in bound_vars:
+                    est /= index.distinct(atom.predicate, j)
+            if best is None or est < best[0]:
+                best = (est, i)
+        assert best is not None
+        atom = left.pop(best[1])
+        bound = tuple(
+            j for j, t in enumerate(atom.args) if not t.startswith("?") or t in bound_vars
+        )
+        free = tuple(j for j in range(len(atom.args)) if j not in bound)
+        out.append((atom, bound, free))
+        bound_vars.update(t for t in atom.args if t.startswith("?"))
+    return out
 
 
 def _bindings(
     schema: Schema,
-    reached: dict[str, set[tuple[str, ...]]],
+    index: _Index,
     pools: dict[str, tuple[str, ...]],
     pool_sets: dict[str, frozenset[str]],
     static_false: AbstractSet[Atom],
 ) -> Iterator[dict[str, str]]:
-    """Every parameter binding whose positive preconditions are all in ``reached``."""
-    pos = schema.pre.pos
+    """Every parameter binding whose positive preconditions are all reached atoms."""
+    order = _join_order(schema, index)
+    if order is None:
+        return
+    plan = [
+        (atom, index.table(atom.predicate, bound), tuple(atom.args[j] for j in bound), free)
+        for atom, bound, free in order
+    ]
 
     def rec(i: int, binding: dict[str, str]) -> Iterator[dict[str, str]]:
-        if i == len(pos):
-            free = [p for p in schema.params if p not in binding]
-            for combo in itertools.product(*(pools[p] for p in free)):
+        if i == len(plan):
+            free_params = [p for p in schema.params if p not in binding]
+            for combo in itertools.product(*(pools[p] for p in free_params)):
                 full = dict(binding)
-                full.update(zip(free, combo, strict=True))
+                full.update(zip(free_params, combo, strict=True))
                 if not _equalities_hold(schema, full):
                     continue
                 if static_false and any(
@@ -166,24 +267,20 @@ def _bindings(
                     continue
                 yield full
             return
-        atom = pos[i]
-        for args in reached.get(atom.predicate, ()):
-            new = binding
+        atom, table, key_terms, free = plan[i]
+        key = tuple(binding[t] if t.startswith("?") else t for t in key_terms)
+        for args in table.get(key, ()):
+            new = dict(binding)
             ok = True
-            for term, value in zip(atom.args, args, strict=True):
-                if term.startswith("?"):
-                    bound = new.get(term)
-                    if bound is None:
-                        if value not in pool_sets[term]:
-                            ok = False
-                            break
-                        if new is binding:
-                            new = dict(binding)
-                        new[term] = value
-                    elif bound != value:
+            for j in free:
+                term, value = atom.args[j], args[j]
+                have = new.get(term)
+                if have is None:
+                    if value not in pool_sets[term]:
                         ok = False
                         break
-                elif term != value:
+                    new[term] = value
+                elif have != value:
                     ok = False
                     break
             if ok:
@@ -207,16 +304,22 @@ def ground(problem: PlanningProblem) -> Task:
         sets = {p: frozenset(v) for p, v in pools.items()}
         per_schema.append((s, pools, sets))
     actions: dict[Action, GroundAction] = {}
+    dropped: set[Action] = set()
     changed = True
     while changed:
         changed = False
         new_atoms: list[Atom] = []
+        index = _Index(reached)
         for schema, pools, sets in per_schema:
-            for binding in _bindings(schema, reached, pools, sets, static_true):
+            for binding in _bindings(schema, index, pools, sets, static_true):
                 act = Action(schema.name, tuple(binding[p] for p in schema.params))
-                if act in actions:
+                if act in actions or act in dropped:
                     continue
-                ga = _build(schema, binding)
+                cost = _cost(schema, binding, problem.numbers)
+                if cost is None:
+                    dropped.add(act)
+                    continue
+                ga = _build(schema, binding, cost)
                 actions[act] = ga
                 new_atoms.extend(ga.add)
         for atom in new_atoms:
@@ -232,4 +335,5 @@ def ground(problem: PlanningProblem) -> Task:
         problem.initial,
         problem.goal_pos,
         problem.goal_neg,
+        domain.has_costs,
     )

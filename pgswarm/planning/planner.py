@@ -18,7 +18,8 @@ def make_plan(problem: PlanningProblem, *, symmetry: bool = True) -> ParallelPla
     """Ground ``problem`` and run GraphPlan: a step-optimal parallel plan.
 
     Raises UnsolvableError when no plan exists. ``plan.info["time_s"]`` is the whole time,
-    grounding included [s].
+    grounding included [s]; with action costs ``plan.info["cost"]`` is the plan's total cost
+    (step-optimal, cheaper achievers preferred, not cost-optimal: see :func:`graphplan`).
     """
     t0 = time.perf_counter()
     task = ground(problem)
@@ -30,6 +31,11 @@ def make_plan(problem: PlanningProblem, *, symmetry: bool = True) -> ParallelPla
     return ParallelPlan(plan.steps, info)
 
 
-def plan_files(domain_path: str | Path, problem_path: str | Path) -> ParallelPlan:
-    """Load two PDDL files and plan. Raises PddlError or UnsolvableError."""
-    return make_plan(load_problem(domain_path, problem_path))
+def plan_files(
+    domain_path: str | Path, problem_path: str | Path, *, strict: bool = False
+) -> ParallelPlan:
+    """Load two PDDL files and plan. Raises PddlError or UnsolvableError.
+
+    strict: the pedantic PDDL reading (see :func:`~pgswarm.planning.pddl.parse_domain`).
+    """
+    return make_plan(load_problem(domain_path, problem_path, strict=strict))

@@ -19,6 +19,7 @@ __all__ = [
     "ROOT_TYPE",
     "Condition",
     "Domain",
+    "Function",
     "LiftedAtom",
     "PlanningProblem",
     "Predicate",
@@ -67,8 +68,21 @@ class Predicate:
 
 
 @dataclass(frozen=True)
+class Function:
+    """A numeric function of ``:action-costs``: ``(total-cost)`` or ``(road-length ?a ?b)``."""
+
+    name: str
+    params: tuple[str, ...]
+    types: tuple[tuple[str, ...], ...]
+
+
+@dataclass(frozen=True)
 class Schema:
-    """An action schema: STRIPS effects, a conjunctive precondition of literals."""
+    """An action schema: STRIPS effects, a conjunctive precondition of literals.
+
+    cost, cost_terms: what the action adds to ``(total-cost)``: the constant ``cost`` plus the
+    value of each function term in ``cost_terms`` (static functions set in the problem's init).
+    """
 
     name: str
     params: tuple[str, ...]
@@ -77,6 +91,8 @@ class Schema:
     add: tuple[LiftedAtom, ...]
     delete: tuple[LiftedAtom, ...]
     line: int | None = field(default=None, compare=False)
+    cost: float = 0.0
+    cost_terms: tuple[LiftedAtom, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -84,6 +100,7 @@ class Domain:
     """A parsed and checked PDDL domain.
 
     types: type -> parent type (``object`` -> None); constants: constant -> type.
+    functions: the numeric functions of ``:action-costs`` (``total-cost`` and static ones).
     """
 
     name: str
@@ -93,6 +110,12 @@ class Domain:
     predicates: Mapping[str, Predicate]
     schemas: Mapping[str, Schema]
     path: Path | None = None
+    functions: Mapping[str, Function] = field(default_factory=dict)
+
+    @property
+    def has_costs(self) -> bool:
+        """Whether some action increases ``(total-cost)``."""
+        return any(s.cost or s.cost_terms for s in self.schemas.values())
 
     def is_subtype(self, sub: str, sup: str) -> bool:
         """Whether type ``sub`` equals or descends from ``sup``."""
@@ -120,6 +143,8 @@ class PlanningProblem:
 
     objects: object -> type, domain constants included. initial: the atoms true at the start
     (closed world). goal_pos / goal_neg: atoms that must be true / false at the end.
+    numbers: the values of the numeric functions set in the init, ``(= (road-length a b) 5)``.
+    metric: ``"minimize total-cost"`` when the problem says so, else None.
     """
 
     name: str
@@ -130,6 +155,8 @@ class PlanningProblem:
     objects: Mapping[str, str]
     domain: Domain = field(repr=False)
     path: Path | None = field(default=None, compare=False)
+    numbers: Mapping[Atom, float] = field(default_factory=dict)
+    metric: str | None = None
 
     def objects_of(self, allowed: tuple[str, ...]) -> tuple[str, ...]:
         """The objects (sorted) that may fill an argument typed ``allowed``."""

@@ -3,6 +3,10 @@
 Symbols are lower-cased (PDDL is case-insensitive). Comments run from ``;`` to the end of the
 line. Every node remembers the 1-based line it starts on, so later checks can point at it.
 
+A variable written against the name before it without a space, ``(aircraft?a)``, is read as two
+symbols (``aircraft ?a``), as other planners' readers do (``?`` cannot occur inside a PDDL
+name); with ``strict=True`` it is an error naming the line.
+
 Limits (stated in the errors that enforce them): a text of at most :data:`MAX_TEXT_CHARS`
 characters, lists nested at most :data:`MAX_DEPTH` deep, symbols of at most
 :data:`MAX_SYMBOL_CHARS` characters. Real PDDL stays far inside them; they keep a hostile or
@@ -76,10 +80,13 @@ class SList:
         return _clip("(" + " ".join(parts) + ")")
 
 
-def read_sexprs(text: str, path: str | Path | None = None) -> list[SList | Symbol]:
+def read_sexprs(
+    text: str, path: str | Path | None = None, *, strict: bool = False
+) -> list[SList | Symbol]:
     """Parse every top-level s-expression of ``text``.
 
     path: the file the text came from, for error messages (None for text given directly).
+    strict: refuse a ``?`` inside a symbol (``aircraft?a``) instead of splitting it there.
     Raises PddlError on unbalanced parentheses, unexpected characters, or a text beyond the
     limits (:data:`MAX_TEXT_CHARS`, :data:`MAX_DEPTH`, :data:`MAX_SYMBOL_CHARS`).
     """
@@ -130,7 +137,23 @@ def read_sexprs(text: str, path: str | Path | None = None) -> list[SList | Symbo
                 raise PddlError(
                     f"syntax error: unexpected characters in {_clip(word)!r}", path, line
                 )
-            (stack[-1][0] if stack else top).append(Symbol(word, line))
+            into = stack[-1][0] if stack else top
+            cut = word.find("?", 1)
+            if cut < 0:
+                into.append(Symbol(word, line))
+                continue
+            if strict:
+                raise PddlError(
+                    f"syntax error: '?' inside the symbol {_clip(word)!r}; write a space before "
+                    f"the variable ('{word[:cut]} {word[cut:]}')",
+                    path,
+                    line,
+                )
+            start = 0
+            while cut >= 0:
+                into.append(Symbol(word[start:cut], line))
+                start, cut = cut, word.find("?", cut + 1)
+            into.append(Symbol(word[start:], line))
     if stack:
         outer = f" (inside the '(' of line {stack[0][1]})" if len(stack) > 1 else ""
         raise PddlError(

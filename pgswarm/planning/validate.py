@@ -2,7 +2,8 @@
 
 From the initial state, each step is checked: every action applicable in the state before the
 step, no two actions of the step interfering (one deleting what the other needs or adds, or
-adding what the other needs false), then all effects applied. The goal must hold at the end.
+adding what the other needs false; an atom deleted and re-added counts as deleted, the
+standard parallel semantics), then all effects applied. The goal must hold at the end.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ __all__ = ["interferes", "validate_plan"]
 def interferes(a: GroundAction, b: GroundAction) -> str | None:
     """Why ``a`` and ``b`` cannot share a step (None when they can)."""
     for x, y in ((a, b), (b, a)):
-        clash = x.delete & (y.pre_pos | y.add)
+        clash = x.deletes_all & (y.pre_pos | y.add)
         if clash:
             return f"{x.action} deletes {min(clash)}, which {y.action} needs or adds"
         clash = x.add & y.pre_neg

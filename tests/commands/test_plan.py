@@ -14,6 +14,25 @@ DATA = ROOT / "tests" / "planning" / "data"
 BRICK = ROOT / "scenarios" / "brick_layering"
 
 
+@pytest.fixture(autouse=True)
+def every_plan_checked(monkeypatch: pytest.MonkeyPatch) -> list:
+    """Every plan the command makes passes the independent checker of the planning tests."""
+    import importlib.util
+    import sys
+
+    name = "pgswarm_tests_plan_check"
+    plan_check = sys.modules.get(name)
+    if plan_check is None:
+        spec = importlib.util.spec_from_file_location(
+            name, ROOT / "tests" / "planning" / "plan_check.py"
+        )
+        assert spec is not None and spec.loader is not None
+        plan_check = importlib.util.module_from_spec(spec)
+        sys.modules[name] = plan_check  # dataclasses look their module up there
+        spec.loader.exec_module(plan_check)
+    return plan_check.install(monkeypatch)
+
+
 def test_text_output_one_line_per_step(capsys: pytest.CaptureFixture[str]) -> None:
     code = main(
         [
@@ -107,3 +126,41 @@ def test_json_path_is_written_atomically_with_meta(
     assert main(["plan", "brick_layering", "--json", str(out)]) == 1  # exists: refused
     assert "pass --force" in capsys.readouterr().err
     assert main(["plan", "brick_layering", "--json", str(out), "--force"]) == 0
+
+
+LENIENT = """(define (domain d) (:requirements :strips :typing)
+  (:types area - object area - object)
+  (:predicates (at ?a - area) (in ?x ?x))
+  (:functions (total-cost) - number)
+  (:action go :parameters (?a ?b - area) :precondition (at?a)
+    :effect (and (not (at ?a)) (at ?b) (increase (total-cost) 5))))
+"""
+LENIENT_PROBLEM = """(define (problem p) (:domain d) (:objects x y - area)
+  (:init (at x) (= (total-cost) 0)) (:goal (at y)) (:metric minimize (total-cost)))
+"""
+
+
+def test_strict_flag_and_cost_report(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], every_plan_checked: list
+) -> None:
+    d, p = tmp_path / "d.pddl", tmp_path / "p.pddl"
+    d.write_text(LENIENT)
+    p.write_text(LENIENT_PROBLEM)
+    assert main(["plan", str(d), str(p)]) == 0
+    out = capsys.readouterr()
+    assert out.out.splitlines() == ["1: (go x y)"]
+    assert "total cost 5" in out.err
+    assert len(every_plan_checked) == 1
+    assert main(["plan", str(d), str(p), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["cost"] == 5
+    assert main(["plan", "--strict", str(d), str(p)]) == 1
+    err = capsys.readouterr().err
+    assert f"{d}:5: syntax error: '?' inside the symbol 'at?a'" in err
+
+
+def test_features_table(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", "--features"]) == 0
+    out = capsys.readouterr().out
+    for word in (":strips", ":typing", ":negative-preconditions", ":equality", "constants"):
+        assert word in out
+    assert ":action-costs" in out and ":adl" in out and "step-optimal" in out

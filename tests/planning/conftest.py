@@ -92,3 +92,11 @@ def brute_force_steps(task: Task, limit: int = 30) -> int | None:
                     nxt.add(new)
         frontier = nxt
     return None
+
+
+@pytest.fixture(autouse=True)
+def every_plan_checked(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> list:
+    """Every plan the planner returns in these tests passes the independent plan checker."""
+    from .plan_check import install
+
+    return install(monkeypatch, request.module)

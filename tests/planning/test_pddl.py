@@ -200,13 +200,16 @@ def test_bad_input_names_file_line_and_expectation(
     ("text", "words"),
     [
         ("(define (domain d) (:predicates (p) (p)))", ["duplicate predicate 'p'"]),
-        ("(define (domain d) (:types a a))", ["duplicate type 'a'"]),
+        ("(define (domain d) (:types a - b a - c))", ["two parents, b and c"]),
         ("(define (domain d) (:types a - b b - a))", ["cyclic type hierarchy"]),
         ("(define (domain d) (:predicates (p ?x - thing)))", ["undefined type 'thing'"]),
-        ("(define (domain d) (:predicates (p ?x ?x)))", ["duplicate parameter '?x'"]),
         (
-            "(define (domain d) (:functions (f)))",
-            ["unsupported domain section ':functions'", "':action'"],
+            "(define (domain d) (:functions (f) - object))",
+            ["function type 'object' is not supported"],
+        ),
+        (
+            "(define (domain d) (:derived (p) (q)))",
+            ["unsupported section ':derived'", "':derived-predicates'"],
         ),
         (
             "(define (domain d) (:predicates (p)) (:action a :effect (when (p) (p))))",
