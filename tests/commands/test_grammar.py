@@ -30,16 +30,10 @@ LEAVES = dict(_leaves(build_parser()))
 
 
 def test_the_leaves_are_all_the_commands() -> None:
-    assert {n.split()[1] for n in LEAVES} == {
-        "bench",
-        "demo",
-        "detector",
-        "experiment",
-        "perception",
-        "plan",
-        "run",
-        "view",
-    }
+    """The help walk reaches every registered subcommand (so every check below covers it)."""
+    from pgswarm.cli import COMMANDS
+
+    assert {n.split()[1] for n in LEAVES} == set(COMMANDS)
     assert "pgswarm detector dataset" in LEAVES and "pgswarm perception fit-noise" in LEAVES
 
 
