@@ -4,8 +4,9 @@ Example: ``pgswarm experiment scalability --world twin --runs 3 --out out/exp_sc
 
 Every run's row is appended to ``DIR/runs.csv`` as the run ends (so Ctrl-C or a kill loses no
 finished run), a rerun of the same command skips the (treatment, seed) pairs already there,
-and at the end ``DIR/summary.csv`` and ``DIR/figure.png`` are written from the rows (both are
-derived, so they are rewritten each time) and the table is printed.
+and at the end ``DIR/summary.csv``, ``DIR/tests.csv`` (Welch t-tests between the groups,
+Bonferroni-corrected: :mod:`pgswarm.experiments.stats`) and ``DIR/figure.png`` are written
+from the rows (all derived, so they are rewritten each time) and the tables are printed.
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ experiments (the paper's parameters; --agents overrides the counts):
                 external sensor notifies the robots; flat: 32 agents, 256 bricks (paper:
                 5,491 / 6,569 / 7,494 steps); twin: 2 robots, 8 bricks
 outputs (in --out DIR): runs.csv (a row per run, appended as it ends), experiment.json (the
-settings a rerun must share), summary.csv, figure.png. A run counts as completed only when its
+settings a rerun must share), summary.csv, tests.csv (two-tailed Welch t-tests between
+groups, Bonferroni-corrected as in the paper), figure.png. A run counts as completed only when its
 outcome is 'completed' (every agent done and the world holds the goal).
 
 examples:
@@ -162,7 +164,7 @@ def experiment_command(args: argparse.Namespace) -> int:
 
     check_spec(spec)  # scenario, layout, sizes and events: refused now, not once per run
     out = Path(args.out or Path("out") / "experiments" / f"{spec.name}_{spec.world}")
-    paths = check_out_dir(out, ["runs.csv", "summary.csv", "figure.png"], force=True)
+    paths = check_out_dir(out, ["runs.csv", "summary.csv", "tests.csv", "figure.png"], force=True)
 
     from pgswarm.experiments.store import RunStore
     from pgswarm.experiments.sweep import jobs_for, run_seeds, sweep
@@ -200,16 +202,20 @@ def experiment_command(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
 
     from pgswarm.experiments.figure import draw_figure
+    from pgswarm.experiments.stats import compare, format_tests, write_tests
     from pgswarm.experiments.summary import format_table, summarise, write_summary
 
     groups = summarise(spec, store.rows())
     write_summary(paths["summary.csv"], groups)
+    tests = compare(spec, groups)
+    write_tests(paths["tests.csv"], tests)
     draw_figure(spec, groups, paths["figure.png"])
     with quiet_stdout_on_broken_pipe():
         print(format_table(spec, groups))
+        print(format_tests(spec, tests))
         print(
             f"runs: {paths['runs.csv']}; summary: {paths['summary.csv']}; "
-            f"figure: {paths['figure.png']}; wall time {wall:.1f} s"
+            f"tests: {paths['tests.csv']}; figure: {paths['figure.png']}; wall time {wall:.1f} s"
         )
         sys.stdout.flush()
     if interrupted:

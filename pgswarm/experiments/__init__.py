@@ -6,6 +6,7 @@
   process pool;
 - :mod:`~pgswarm.experiments.store`: ``runs.csv``, a row per finished run, resumable;
 - :mod:`~pgswarm.experiments.summary`: per-group statistics beside the paper's numbers;
+- :mod:`~pgswarm.experiments.stats`: Welch t-tests between the groups, Bonferroni-corrected;
 - :mod:`~pgswarm.experiments.figure`: the figure in the style of the paper's.
 
 ``pgswarm experiment NAME`` (pgswarm/commands/experiment.py) puts them together. Importing this
@@ -24,7 +25,9 @@ _EXPORTS = {
     "Group": "pgswarm.experiments.summary",
     "Job": "pgswarm.experiments.sweep",
     "RunStore": "pgswarm.experiments.store",
+    "Test": "pgswarm.experiments.stats",
     "Treatment": "pgswarm.experiments.specs",
+    "compare": "pgswarm.experiments.stats",
     "draw_figure": "pgswarm.experiments.figure",
     "format_table": "pgswarm.experiments.summary",
     "jobs_for": "pgswarm.experiments.sweep",
@@ -34,11 +37,13 @@ _EXPORTS = {
     "summarise": "pgswarm.experiments.summary",
     "sweep": "pgswarm.experiments.sweep",
     "write_summary": "pgswarm.experiments.summary",
+    "write_tests": "pgswarm.experiments.stats",
 }
 
 if TYPE_CHECKING:
     from pgswarm.experiments.figure import draw_figure
     from pgswarm.experiments.specs import NAMES, ExperimentSpec, Treatment, spec
+    from pgswarm.experiments.stats import Test, compare, write_tests
     from pgswarm.experiments.store import RunStore
     from pgswarm.experiments.summary import Group, format_table, summarise, write_summary
     from pgswarm.experiments.sweep import Job, jobs_for, run_job, run_seeds, sweep
@@ -49,7 +54,9 @@ __all__ = [
     "Group",
     "Job",
     "RunStore",
+    "Test",
     "Treatment",
+    "compare",
     "draw_figure",
     "format_table",
     "jobs_for",
@@ -59,6 +66,7 @@ __all__ = [
     "summarise",
     "sweep",
     "write_summary",
+    "write_tests",
 ]
 
 if not TYPE_CHECKING:
