@@ -156,19 +156,22 @@ class Agent:
     # ------------------------------------------------------------------ EvalContext
 
     def count(self, action: str) -> int:
-        """Tokens of ``action`` that the current epoch counts (its own + inherited), raised to
-        the largest observation of it (see :meth:`_observe`)."""
+        """Tokens of ``action`` that the current epoch counts (its own + inherited: successes
+        minus removals), raised to the largest observation of it (see :meth:`_observe`); a
+        removal in a later epoch of the chain lowers an earlier epoch's floor too."""
         rec = self.record
         tokens = self.tokens
         n = tokens.count(rec.id, action)
         floor = tokens.floor(rec.id, action)
+        later = tokens.removals(rec.id, action)  # removals in the epochs after ``rec``
         while action in rec.inherit and rec.parent is not None:
             parent = self._records.get(rec.parent)
             if parent is None:
                 break
             rec = parent
             n += tokens.count(rec.id, action)
-            floor = max(floor, tokens.floor(rec.id, action))
+            floor = max(floor, tokens.floor(rec.id, action) - later)
+            later += tokens.removals(rec.id, action)
         return n if n >= floor else floor  # [choice] an observation is a floor, not a success
 
     def init(self, atom: str) -> bool:
@@ -343,10 +346,12 @@ class Agent:
         action incomplete forever."""
         key = ground.key
         rec_id = self.record.id
-        if self._observed_sent.get((rec_id, key), 0) >= seen or self.count(key) >= seen:
+        removed = self.tokens.removals(rec_id, key)
+        level = seen + removed  # a removal since the last observation makes a new one worth it
+        if self._observed_sent.get((rec_id, key), 0) >= level or self.count(key) >= seen:
             return
-        self._observed_sent[(rec_id, key)] = seen
-        token = Token(self.agent_id, self._serial, rec_id, key, seen)
+        self._observed_sent[(rec_id, key)] = level
+        token = Token(self.agent_id, self._serial, rec_id, key, seen, seen_removals=removed)
         self._serial += 1
         self._add(token)
         if self.log is not None:
@@ -424,14 +429,15 @@ class Agent:
             head = best_msg.epochs[0]
             carry = self._carried(head)
             self._enter(head, now, "adopt")
-            for action in carry:
-                token = Token(self.agent_id, self._serial, head.id, action)
+            for action, removal in carry:
+                token = Token(self.agent_id, self._serial, head.id, action, removal=removal)
                 self._serial += 1
                 self._add(token)
 
-    def _carried(self, head: EpochRecord) -> list[str]:
-        """[choice] This agent's own successes of its current epoch that the adopted ``head``
-        would not count: one action per token, to be re-issued in ``head``.
+    def _carried(self, head: EpochRecord) -> list[tuple[str, bool]]:
+        """[choice] This agent's own successes (and removals) of its current epoch that the
+        adopted ``head`` would not count: (action, removal?) per token, re-issued in ``head``
+        with the same kind (a carried removal stays a removal).
 
         A fork's losing branch is abandoned, but the bricks its agents moved are in the world.
         When ``head`` does not descend from the current epoch (a sibling branch: it cannot
@@ -450,7 +456,7 @@ class Agent:
         if not mine:
             return []
         keep = self._inherited(head.state)
-        return [t.action for t in mine if t.action in keep]
+        return [(t.action, t.removal) for t in mine if t.action in keep]
 
     def _enter(self, record: EpochRecord, now: int, kind: str | None) -> None:
         """Make ``record`` the current epoch: line 7's fresh successes, line 26's new state."""

@@ -35,7 +35,10 @@ class Token(NamedTuple):
     raises the action's count to at least N in its epoch (a floor), it does not add to it.
     removal: True for a *removal*: a brick that the action had put in place was taken out
     again (e.g. a robot cleared a row in front of its own destination); it takes one from
-    the action's count in its epoch. All three kinds travel, merge and are repaired alike.
+    the action's count in its epoch. seen_removals: for an observation, the removals of the
+    action in its epoch that its maker held when it observed; removals beyond those lower the
+    observation's floor (the row it saw full has lost a brick since). All kinds travel, merge
+    and are repaired alike.
     """
 
     agent: str
@@ -44,6 +47,7 @@ class Token(NamedTuple):
     action: str
     observed: int = 0
     removal: bool = False
+    seen_removals: int = 0
 
 
 Digest = Mapping[str, tuple[int, frozenset[int]]]
@@ -80,7 +84,9 @@ class TokenSet:
 
     Success tokens add one to :meth:`count` and removal tokens take one from it (successes
     minus removals: still independent of the order tokens arrive in); observation tokens
-    (``observed > 0``) set :meth:`floor` (a max, so merging stays idempotent and order-free).
+    (``observed > 0``) set :meth:`floor`: the largest ``observed + seen_removals`` minus the
+    removals held, so a removal made after an observation lowers its floor (a max and a count:
+    merging stays idempotent and order-free).
 
     Counting is O(1); adding is O(1) amortised. ``version`` increases by one for every token
     that was new, so callers can cache anything derived from the set.
@@ -95,6 +101,7 @@ class TokenSet:
         "_entries",
         "_floors",
         "_prefix",
+        "_removals",
         "fingerprint",
         "version",
     )
@@ -105,7 +112,8 @@ class TokenSet:
         self._entries: dict[str, tuple[int, frozenset[int]]] = {}  # the live digest
         self._crc: dict[str, int] = {}
         self._counts: dict[tuple[str, str], int] = {}
-        self._floors: dict[tuple[str, str], int] = {}
+        self._floors: dict[tuple[str, str], int] = {}  # max of observed + seen_removals
+        self._removals: dict[tuple[str, str], int] = {}
         self._digest: Digest = {}
         self._digest_version = -1
         self.version = 0
@@ -135,9 +143,13 @@ class TokenSet:
             self._entries[agent] = (prefix, frozenset(s for s in own if s > prefix))
         key = (token.epoch, token.action)
         if token.observed > 0:
-            self._floors[key] = max(self._floors.get(key, 0), token.observed)
+            level = token.observed + token.seen_removals
+            self._floors[key] = max(self._floors.get(key, 0), level)
+        elif token.removal:
+            self._counts[key] = self._counts.get(key, 0) - 1
+            self._removals[key] = self._removals.get(key, 0) + 1
         else:
-            self._counts[key] = self._counts.get(key, 0) + (-1 if token.removal else 1)
+            self._counts[key] = self._counts.get(key, 0) + 1
         self.fingerprint = (self.fingerprint + _token_hash(self._crc[agent], serial)) & _MASK
         self.version += 1
         return True
@@ -165,8 +177,15 @@ class TokenSet:
         return self._counts.get((epoch, action), 0)
 
     def floor(self, epoch: str, action: str) -> int:
-        """The largest ``observed`` of the observations of ``action`` in ``epoch`` (0: none)."""
-        return self._floors.get((epoch, action), 0)
+        """The floor the observations of ``action`` in ``epoch`` set: the largest ``observed``
+        less the removals made since (those held beyond its ``seen_removals``); 0: none."""
+        key = (epoch, action)
+        level = self._floors.get(key)
+        return 0 if level is None else max(0, level - self._removals.get(key, 0))
+
+    def removals(self, epoch: str, action: str) -> int:
+        """Removal tokens of ``action`` produced in ``epoch``."""
+        return self._removals.get((epoch, action), 0)
 
     def counts(self) -> dict[tuple[str, str], int]:
         """A copy of every (epoch, action) -> count."""

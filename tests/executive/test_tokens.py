@@ -145,3 +145,18 @@ def test_removals_take_one_each_in_any_order(kinds: list[bool], rnd) -> None:
     assert TokenSet(tokens).count(*key) == want
     assert TokenSet(shuffled).count(*key) == want
     assert TokenSet(shuffled).union(TokenSet(tokens)).count(*key) == want  # idempotent
+
+
+def test_a_removal_after_an_observation_lowers_its_floor() -> None:
+    """A row seen full (floor 4) that then loses a brick counts 3, until someone sees it full
+    again with that removal known (seen_removals 1): then 4 again; order-free."""
+    key = ("e0", "(fill-area3 green-brick)")
+    seen = Token("a", 0, *key, observed=4)
+    removed = Token("b", 0, *key, removal=True)
+    again = Token("c", 0, *key, observed=4, seen_removals=1)
+    s = TokenSet([seen, removed])
+    assert s.floor(*key) == 3 and s.removals(*key) == 1 and s.count(*key) == -1
+    s.add(again)
+    assert s.floor(*key) == 4
+    assert TokenSet([again, removed, seen]).floor(*key) == 4
+    assert TokenSet([removed]).floor(*key) == 0  # no observation, no floor
