@@ -38,6 +38,8 @@ from pgswarm.commands._common import (
     check_seed,
     exit_epilog,
 )
+from pgswarm.core.geometry import compose, wrap
+from pgswarm.facts import BRICK_REST_Z
 from pgswarm.perception.detector.shipped import SHIPPED_WEIGHTS
 
 __all__ = [
@@ -158,10 +160,6 @@ class LocalizationRecord:
         return pos, yaw
 
 
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
 def _waypoint(rng: np.random.Generator, half: np.ndarray, margin: float) -> np.ndarray:
     return rng.uniform(-(half - margin), half - margin)
 
@@ -174,7 +172,7 @@ def _look_at_tag(estimate: np.ndarray, tags: np.ndarray, t: float) -> tuple[floa
     for centre in tags:
         dx, dy = centre[0] - estimate[0], centre[1] - estimate[1]
         dist = math.hypot(dx, dy)
-        bearing = _wrap(math.atan2(dy, dx) - estimate[2])
+        bearing = wrap(math.atan2(dy, dx) - estimate[2])
         if dist < 2.2 and abs(bearing) < 1.4 and (best is None or dist < best[0]):
             best = (dist, bearing)
     if best is None:
@@ -216,7 +214,7 @@ def measure_localization(
     tag_centres = np.array([tag.position for tag in layout.tags], dtype=float)
     half = np.array(layout.arena) / 2
     target = _waypoint(rng, half, 0.4)
-    c0, s0 = math.cos(start[2]), math.sin(start[2])
+    start_pose = (float(start[0]), float(start[1]), float(start[2]))
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "truth", "est", "odom", "fix", "acc")}
     rows.update(tags=[], rng=[])
     steps = round(seconds / control_dt)
@@ -228,7 +226,7 @@ def measure_localization(
             if np.linalg.norm(offset) < 0.15:
                 target = _waypoint(rng, half, 0.4)
                 offset = target - pose[:2]
-            bearing = _wrap(math.atan2(offset[1], offset[0]) - pose[2])
+            bearing = wrap(math.atan2(offset[1], offset[0]) - pose[2])
             w = float(np.clip(2.0 * bearing, -1.2, 1.2))
             v = 0.25 * max(0.0, math.cos(bearing)) ** 2
             robot.set_base_twist(v, w)
@@ -243,9 +241,7 @@ def measure_localization(
                 continue
             truth = robot.oracle_pose()
             ox, oy, oyaw = robot.odometry().pose
-            odom = np.array(
-                [start[0] + c0 * ox - s0 * oy, start[1] + s0 * ox + c0 * oy, _wrap(start[2] + oyaw)]
-            )
+            odom = np.array(compose(start_pose, (ox, oy, oyaw)))
             rows["t"].append(scene.time)
             rows["truth"].append(truth)
             rows["est"].append(tick.pose)
@@ -377,7 +373,6 @@ def measure_bricks(
             heading = pose[2] + pan
             placed: list[np.ndarray] = []
             for name in names:
-                b = scene.bricks[name]
                 xy = np.array([50.0 + len(placed), 50.0])
                 for _ in range(30):
                     dist = rng.uniform(0.35, 1.6)
@@ -389,8 +384,7 @@ def measure_bricks(
                         placed.append(cand)
                         break
                 yaw = rng.uniform(-np.pi, np.pi)
-                data.qpos[b.qpos : b.qpos + 3] = [xy[0], xy[1], 0.0096]
-                data.qpos[b.qpos + 3 : b.qpos + 7] = [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+                scene.set_free_pose(name, float(xy[0]), float(xy[1]), yaw, z=BRICK_REST_Z)
             data.qvel[:] = 0.0
             scene.set_state(scene.state())  # forward kinematics of the posed scene
             rgb = renderer.rgb(data, r0.camera)
