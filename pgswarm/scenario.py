@@ -169,6 +169,16 @@ class Layout:
         """Capacity of each area, by name (the sizes the completion criteria use)."""
         return {name: area.capacity for name, area in self.areas.items()}
 
+    def area_at(self, x: float, y: float, margin: float = 0.0) -> str | None:
+        """The first area (in ``area_order``) whose rectangle, grown by ``margin`` [m], holds
+        the point (x, y) [m] (edges included), or None."""
+        for name in self.area_order:
+            a = self.areas[name]
+            lo, hi = a.low, a.high
+            if lo[0] - margin <= x <= hi[0] + margin and lo[1] - margin <= y <= hi[1] + margin:
+                return name
+        return None
+
 
 @dataclass(frozen=True)
 class Scenario:

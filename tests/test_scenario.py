@@ -281,3 +281,14 @@ def test_a_name_a_folder_and_its_scenario_yaml_name_the_same_scenario(tmp_path: 
         assert scenario.directory == folder, form
         assert scenario.name == by_name.name and set(scenario.layouts) == set(by_name.layouts)
     assert load_scenario(str(by_name.directory / "scenario.yaml")).directory == by_name.directory
+
+
+def test_area_at_finds_the_first_area_holding_a_point() -> None:
+    layout = load_scenario("brick_layering").layout("physical")
+    a1 = layout.areas["area1"]
+    assert layout.area_at(*a1.center) == "area1"
+    assert layout.area_at(0.0, float(a1.low[1])) == "area1"  # edges count
+    outside = (float(a1.high[0]) + 0.001, float(a1.center[1]))
+    assert layout.area_at(*outside) is None
+    assert layout.area_at(*outside, margin=0.002) == "area1"
+    assert layout.area_at(*layout.field.center) is None

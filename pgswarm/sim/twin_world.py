@@ -515,13 +515,7 @@ class TwinWorld:
         return handle
 
     def _area_of(self, x: float, y: float) -> str | None:
-        for area_name in self.layout.area_order:
-            a = self.layout.areas[area_name]
-            margin = self.config.area_margin
-            lo, hi = a.low - margin, a.high + margin
-            if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]:
-                return area_name
-        return None
+        return self.layout.area_at(x, y, self.config.area_margin)
 
     # ------------------------------------------------------------------- step
 

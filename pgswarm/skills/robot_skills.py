@@ -543,12 +543,7 @@ class RobotSkills:
         self._twist(v, w)
 
     def _area_of(self, x: float, y: float) -> str | None:
-        for name in self.layout.area_order:
-            a = self.layout.areas[name]
-            m = self.config.area_margin
-            if a.low[0] - m <= x <= a.high[0] + m and a.low[1] - m <= y <= a.high[1] + m:
-                return name
-        return None
+        return self.layout.area_at(x, y, self.config.area_margin)
 
     def _cancel(self) -> None:
         """Drop the skill in progress; closing its program runs its ``finally`` clauses (a
