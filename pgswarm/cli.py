@@ -17,8 +17,10 @@ COMMANDS: tuple[str, ...] = (
     "demo",
     "detector",
     "experiment",
+    "inspect",
     "perception",
     "plan",
+    "replay",
     "run",
     "view",
 )

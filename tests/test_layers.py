@@ -27,6 +27,9 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "sim": (*ABOVE_WORLDS, _P + "flat"),
     "perception": (*ABOVE_WORLDS, *BACKENDS, _P + "skills"),
     "comms": (*ABOVE_WORLDS[:1], *BACKENDS, _P + "skills", _P + "runner"),
+    # telemetry hooks into the runner and reads worlds by their attributes; it renders the
+    # twin only through pgswarm.sim.render (video), never a behaviour, skill or the flat world
+    "telemetry": (_P + "commands", _P + "behaviors", _P + "skills", _P + "grasp", _P + "flat"),
 }
 
 

@@ -114,9 +114,70 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="result file (default: out/run_<scenario>_<layout>_<world>_n<agents>_s<seed>"
         "[_<events>]_<options hash>.json)",
     )
+    _add_telemetry(p)
     add_force(p)
     add_quiet(p)
     p.set_defaults(func=run_command)
+
+
+def _add_telemetry(p: argparse.ArgumentParser) -> None:
+    """--record, --video, --live and their options (pgswarm.telemetry; docs/telemetry.md)."""
+    g = p.add_argument_group("recording (MCAP with ROS 2 schemas, video, live Foxglove view)")
+    g.add_argument("--record", default=None, metavar="PATH.mcap", help="record the run to MCAP")
+    g.add_argument(
+        "--record-images",
+        default="jpeg",
+        choices=("jpeg", "raw", "none"),
+        help="twin: camera images as CompressedImage JPEG, raw Image, or none",
+    )
+    g.add_argument(
+        "--image-rate",
+        type=float,
+        default=2.0,
+        metavar="HZ",
+        help="twin: camera images per simulated second per robot",
+    )
+    g.add_argument(
+        "--no-record-depth", action="store_true", help="twin: leave the aligned depth out"
+    )
+    g.add_argument(
+        "--state-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="odometry, poses, /tf, agent states per simulated second (default: 10 in the "
+        "twin, 1 in the flat world)",
+    )
+    g.add_argument("--video", default=None, metavar="PATH.mp4", help="render the run to MP4")
+    g.add_argument(
+        "--video-rate",
+        type=float,
+        default=5.0,
+        metavar="HZ",
+        help="video frames per simulated second",
+    )
+    g.add_argument("--video-size", default="640x480", metavar="WxH", help="video frame size")
+    g.add_argument(
+        "--video-camera",
+        default="overview",
+        metavar="CAMERA",
+        help="overview, or a twin robot id (its own camera)",
+    )
+    g.add_argument(
+        "--live",
+        action="store_true",
+        help="serve the recording's channels on a Foxglove WebSocket while the run goes",
+    )
+    g.add_argument(
+        "--live-port", type=int, default=8765, metavar="PORT", help="the live WebSocket's port"
+    )
+    g.add_argument(
+        "--live-speed",
+        type=float,
+        default=1.0,
+        metavar="X",
+        help="with --live: simulated seconds per wall second (0: as fast as it runs)",
+    )
 
 
 _STATES = {
@@ -144,6 +205,7 @@ def run_command(args: argparse.Namespace) -> int:
     png_path = None if args.png is None else check_output(args.png, "--png", IMAGE_SUFFIXES, force)
     if json_path is not None and png_path is not None and json_path.resolve() == png_path.resolve():
         raise ConfigError("--json and --png name the same file")
+    telemetry_request = _telemetry_request(args, force)
     if args.max_ticks < 1:
         raise ConfigError(f"must be >= 1, got {args.max_ticks}", key="--max-ticks")
     if not math.isfinite(args.radio_range) or args.radio_range < 0:
@@ -167,6 +229,11 @@ def run_command(args: argparse.Namespace) -> int:
         perception=args.perception,
     )
     built = build(opts)
+    telemetry = None
+    if telemetry_request is not None:
+        from pgswarm.telemetry.session import TelemetrySession
+
+        telemetry = TelemetrySession(built, telemetry_request)
     if json_path is None:
         json_path = check_output(default_json_path(built), "--json (default)", None, force)
     bar = None
@@ -199,10 +266,16 @@ def run_command(args: argparse.Namespace) -> int:
 
     try:
         outcome, ticks = loop(built, progress)
+        result = summarise(built, outcome, ticks)
+    except BaseException as exc:
+        if telemetry is not None:
+            telemetry.abort(type(exc).__name__)
+        raise
     finally:
         if bar is not None:
             bar.close()
-    result = summarise(built, outcome, ticks)
+    if telemetry is not None:
+        telemetry.close(outcome, ticks, deliveries=result.deliveries_total)
     wall = time.perf_counter() - start
     # Results before words: the files exist even if stdout's reader has gone.
     data = result.to_dict()
@@ -243,8 +316,47 @@ def run_command(args: argparse.Namespace) -> int:
         print(f"  wall time: {wall:.2f} s; result: {json_path}")
         if png_path is not None and result.world_state is not None:
             print(f"  picture: {png_path}")
+        for line in [] if telemetry is None else telemetry.lines():
+            print(f"  {line}")
         sys.stdout.flush()
     return code
+
+
+def _telemetry_request(args: argparse.Namespace, force: bool) -> Any:
+    """The --record/--video/--live request (None when none is given), outputs checked."""
+    import math
+
+    from pgswarm.results import check_output
+
+    record = getattr(args, "record", None)
+    video = getattr(args, "video", None)
+    if record is None and video is None and not getattr(args, "live", False):
+        return None
+    from pgswarm.telemetry.recorder import RecordOptions
+    from pgswarm.telemetry.session import TelemetryRequest, parse_size
+
+    options = RecordOptions(
+        image_rate=args.image_rate,
+        image_format=args.record_images,
+        depth=not args.no_record_depth,
+        state_rate=args.state_rate,
+    )
+    options.check()
+    if not 0 <= args.live_port <= 65535:
+        raise ConfigError(f"must be a port in 0..65535, got {args.live_port}", key="--live-port")
+    if not (math.isfinite(args.live_speed) and args.live_speed >= 0):
+        raise ConfigError(f"must be >= 0, got {args.live_speed}", key="--live-speed")
+    return TelemetryRequest(
+        record=None if record is None else check_output(record, "--record", (".mcap",), force),
+        live=bool(args.live),
+        live_port=args.live_port,
+        live_speed=args.live_speed,
+        video=None if video is None else check_output(video, "--video", (".mp4",), force),
+        options=options,
+        video_rate=args.video_rate,
+        video_size=parse_size(args.video_size),
+        video_camera=args.video_camera,
+    )
 
 
 def _meta(built: Any, started_utc: Any, wall: float) -> dict[str, Any]:

@@ -309,6 +309,17 @@ class TwinRobot(Robot):
         local = to_local((x, y, yaw), (pose[0], pose[1]))
         return np.array([*local, pose[2], wrap(brick_yaw)])
 
+    def commands(self) -> dict[str, tuple[float, ...]]:
+        """The latest validated commands (what a recorder publishes as the command topics):
+        ``twist`` (v [m/s], w [rad/s]), ``arm`` (ARM_JOINTS order [rad]), ``gripper``
+        (finger opening [m]), ``pan_tilt`` [rad]."""
+        return {
+            "twist": self._twist_cmd,
+            "arm": tuple(self._arm_cmd[j] for j in ARM_JOINTS),
+            "gripper": (2.0 * self._finger_cmd,),
+            "pan_tilt": self._pan_tilt_cmd,
+        }
+
 
 def step_robots(scene: Scene, robots: Sequence[TwinRobot], dt: float) -> None:
     """One control tick of ``dt`` [s] for every robot: apply commands, step the physics

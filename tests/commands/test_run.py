@@ -317,3 +317,73 @@ def test_help_shows_the_exit_codes_and_outcomes_and_the_events_once(
     assert out.count("churn:P:LO-HI[:x2]") == 1
     assert "exit codes:" in out and "130" in out and "replan_storm" in out
     assert "(default: 100000)" in out  # defaults shown
+
+
+def test_record_flags_are_checked_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    base = [
+        "run",
+        "brick_layering",
+        "--agents",
+        "2",
+        "--max-ticks",
+        "5",
+        "--json",
+        str(tmp_path / "r.json"),
+    ]
+    assert main([*base, "--record", str(tmp_path / "r.bag")]) == 1
+    assert "--record" in capsys.readouterr().err
+    assert main([*base, "--video", str(tmp_path / "v.mp4"), "--video-size", "640"]) == 1
+    assert "--video-size" in capsys.readouterr().err
+    assert not (tmp_path / "r.json").exists()  # refused before anything ran
+
+
+def test_ctrl_c_finishes_the_recording_marked_incomplete(tmp_path: Path) -> None:
+    """SIGINT mid-run: the result is written, the MCAP has its summary and footer and its end
+    record says complete false, outcome interrupted."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from pgswarm.telemetry.reader import Scan, read_messages
+
+    rec = tmp_path / "int.mcap"
+    cmd = [
+        sys.executable,
+        "-m",
+        "pgswarm.cli",
+        "run",
+        "brick_layering",
+        "--agents",
+        "4",
+        "--record",
+        str(rec),
+        "--json",
+        str(tmp_path / "int.json"),
+        "--quiet",
+    ]
+    child = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "OMP_NUM_THREADS": "1"},
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not rec.exists() or rec.stat().st_size < 2000):
+        time.sleep(0.1)
+    time.sleep(1.0)  # well into the run (4 agents need minutes of it)
+    child.send_signal(signal.SIGINT)
+    _out, err = child.communicate(timeout=60)
+    assert child.returncode == 130, err
+    scan = Scan()
+    ticks = [r.value["tick"] for r in read_messages(rec, topics=["/swarm/agents"], scan_info=scan)]
+    assert not scan.truncated  # finished: summary and footer written
+    end = {k: json.loads(v) for k, v in scan.metadata["pgswarm.run_end"].items()}
+    assert end["complete"] is False and end["outcome"] == "interrupted"
+    result = json.loads((tmp_path / "int.json").read_text())
+    assert result["outcome"] == "interrupted"
+    assert end["ticks"] == result["ticks"] and ticks[-1] == result["ticks"]

@@ -1,0 +1,5 @@
+geometry_msgs/Pose pose
+geometry_msgs/Vector3 size
+float64 bottom_scale
+float64 top_scale
+foxglove_msgs/Color color
