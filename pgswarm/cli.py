@@ -21,6 +21,7 @@ COMMANDS: tuple[str, ...] = (
     "perception",
     "plan",
     "replay",
+    "report",
     "run",
     "view",
 )

@@ -4,9 +4,10 @@ Example: ``pgswarm experiment scalability --world twin --runs 3 --out out/exp_sc
 
 Every run's row is appended to ``DIR/runs.csv`` as the run ends (so Ctrl-C or a kill loses no
 finished run), a rerun of the same command skips the (treatment, seed) pairs already there,
-and at the end ``DIR/summary.csv``, ``DIR/tests.csv`` (Welch t-tests between the groups,
-Bonferroni-corrected: :mod:`pgswarm.experiments.stats`) and ``DIR/figure.png`` are written
-from the rows (all derived, so they are rewritten each time) and the tables are printed.
+and at the end the report of ``pgswarm report DIR`` (:mod:`pgswarm.experiments.report`:
+summary.csv, tests.csv, figure.png and .svg, runs.parquet, report.txt) is written from the
+rows (all derived, so they are rewritten each time) and printed. ``--engine ray`` runs the
+runs as Ray tasks (``--address`` of a cluster, or a local instance).
 """
 
 from __future__ import annotations
@@ -41,14 +42,17 @@ experiments (the paper's parameters; --agents overrides the counts):
                 external sensor notifies the robots; flat: 32 agents, 256 bricks (paper:
                 5,491 / 6,569 / 7,494 steps); twin: 2 robots, 8 bricks
 outputs (in --out DIR): runs.csv (a row per run, appended as it ends), experiment.json (the
-settings a rerun must share), summary.csv, tests.csv (two-tailed Welch t-tests between
-groups, Bonferroni-corrected as in the paper), figure.png. A run counts as completed only when its
-outcome is 'completed' (every agent done and the world holds the goal).
+settings a rerun must share), then as `pgswarm report DIR` writes them: summary.csv (mean, sd,
+95 % CI), tests.csv (two-tailed Welch t-tests between groups, Bonferroni-corrected as in the
+paper), figure.png and figure.svg, runs.parquet, report.txt (with the ratios against the
+paper). A run counts as completed only when its outcome is 'completed' (every agent done and
+the world holds the goal).
 
 examples:
   pgswarm experiment scalability --runs 20 --jobs 2
   pgswarm experiment adaptability --world twin --runs 1 --out out/exp_adapt
   pgswarm experiment robustness --world flat --agents 4,8,16 --runs 5
+  pgswarm experiment scalability --runs 1000 --engine ray --address auto
 
 exit: 0 the sweep ran (whatever its runs' outcomes); 1 bad input, or some runs were refused
 or failed (their rows say why; a rerun retries them); 2 usage; 130 interrupted (finished rows
@@ -101,7 +105,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="agent counts instead of the paper's (e.g. 1 2 or 4,8,16): scalability's "
         "treatments, robustness's churn range, adaptability's agents",
     )
-    p.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes (local engine), or the CPUs of a local Ray instance (ray engine "
+        "without --address)",
+    )
+    p.add_argument(
+        "--engine",
+        default="local",
+        choices=("local", "ray"),
+        help="where the runs run: 'local' (this machine's processes) or 'ray' (Ray tasks; "
+        "pip install pgswarm[ray]); the rows are the same",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="auto|HOST:PORT",
+        help="with --engine ray: the cluster to submit to ('auto': the one this machine "
+        "belongs to; HOST:PORT of its head, or ray://HOST:10001 for Ray Client); default: "
+        "start a local Ray instance with --jobs CPUs",
+    )
     p.add_argument(
         "--max-ticks",
         type=int,
@@ -150,6 +176,8 @@ def experiment_command(args: argparse.Namespace) -> int:
         raise InputError(f"--runs: must be >= 1, got {args.runs}")
     if args.jobs < 1:
         raise InputError(f"--jobs: must be >= 1, got {args.jobs}")
+    if args.address is not None and args.engine != "ray":
+        raise InputError("--address: needs --engine ray")
     base_seed = check_seed(args.seed)
     agents = None if args.agents is None else [n for part in args.agents for n in part]
     spec = make_spec(
@@ -164,7 +192,9 @@ def experiment_command(args: argparse.Namespace) -> int:
 
     check_spec(spec)  # scenario, layout, sizes and events: refused now, not once per run
     out = Path(args.out or Path("out") / "experiments" / f"{spec.name}_{spec.world}")
-    paths = check_out_dir(out, ["runs.csv", "summary.csv", "tests.csv", "figure.png"], force=True)
+    from pgswarm.experiments.report import OUTPUTS
+
+    paths = check_out_dir(out, ["runs.csv", *OUTPUTS], force=True)
 
     from pgswarm.experiments.store import RunStore
     from pgswarm.experiments.sweep import jobs_for, run_seeds, sweep
@@ -193,7 +223,15 @@ def experiment_command(args: argparse.Namespace) -> int:
     interrupted = False
     start = time.perf_counter()
     try:
-        sweep(jobs, store, workers=args.jobs, on_row=row_done, progress=progress)
+        sweep(
+            jobs,
+            store,
+            workers=args.jobs,
+            on_row=row_done,
+            progress=progress,
+            engine=args.engine,
+            address=args.address,
+        )
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -201,22 +239,11 @@ def experiment_command(args: argparse.Namespace) -> int:
             bar.close()
     wall = time.perf_counter() - start
 
-    from pgswarm.experiments.figure import draw_figure
-    from pgswarm.experiments.stats import compare, format_tests, write_tests
-    from pgswarm.experiments.summary import format_table, summarise, write_summary
+    from pgswarm.experiments.report import write_report
 
-    groups = summarise(spec, store.rows())
-    write_summary(paths["summary.csv"], groups)
-    tests = compare(spec, groups)
-    write_tests(paths["tests.csv"], tests)
-    draw_figure(spec, groups, paths["figure.png"])
+    report = write_report(out, spec, wall_s=wall)
     with quiet_stdout_on_broken_pipe():
-        print(format_table(spec, groups))
-        print(format_tests(spec, tests))
-        print(
-            f"runs: {paths['runs.csv']}; summary: {paths['summary.csv']}; "
-            f"tests: {paths['tests.csv']}; figure: {paths['figure.png']}; wall time {wall:.1f} s"
-        )
+        print(report.text)
         sys.stdout.flush()
     if interrupted:
         print(
@@ -281,4 +308,4 @@ def _progress(
         )
         bar.refresh()
 
-    return bar, (progress if args.jobs == 1 else None), on_row
+    return bar, (progress if args.jobs == 1 and args.engine == "local" else None), on_row

@@ -114,11 +114,11 @@ class Radio:
             dy = src[:, None, 1] - xy[None, :, 1]
             near = dx * dx + dy * dy <= self.range_m * self.range_m
             near[np.arange(len(senders)), senders] = False
-            rows, cols = np.nonzero(near)
             due = now + 1 + self.delay_ticks
             queue: list[tuple[RadioPort, Any]] = []
             if self.loss > 0.0:
                 # One draw per message copy, in (sender, receiver, message) order.
+                rows, cols = np.nonzero(near)
                 sizes = np.array([len(ports[s]._outbox) for s in senders])[rows]
                 keep = (self._rng.random(int(sizes.sum())) >= self.loss).tolist()
                 k = 0
@@ -134,13 +134,29 @@ class Radio:
                 # The common case: straight into the inboxes (same order as via the queue).
                 outboxes = [ports[s]._outbox for s in senders]
                 inboxes = [p._inbox for p in ports]
-                n = 0
-                for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
-                    box = outboxes[r]
-                    inboxes[c].extend(box)
-                    n += len(box)
-                self.sent += n
+                if all(len(box) == 1 for box in outboxes):
+                    # One message per sender (an agent's one broadcast a tick): per receiver,
+                    # its senders' messages in sender order, as the loop below delivers them.
+                    msgs = [box[0] for box in outboxes]
+                    got, heard = np.nonzero(near.T)  # receiver-major, senders ascending
+                    per = np.bincount(got, minlength=len(ports)).tolist()
+                    order = heard.tolist()
+                    k = 0
+                    for c, m in enumerate(per):
+                        if m:
+                            inboxes[c].extend([msgs[r] for r in order[k : k + m]])
+                            k += m
+                    self.sent += k
+                else:
+                    rows, cols = np.nonzero(near)
+                    n = 0
+                    for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
+                        box = outboxes[r]
+                        inboxes[c].extend(box)
+                        n += len(box)
+                    self.sent += n
             else:
+                rows, cols = np.nonzero(near)
                 outboxes = [ports[s]._outbox for s in senders]
                 for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
                     target = ports[c]

@@ -4,8 +4,10 @@ correction" (section 4), between the groups of a sweep's summary.
 Each comparison is Welch's two-sample t-test (unequal variances): t = (mean1 - mean2) / se
 with se^2 = s1^2/n1 + s2^2/n2, the Welch-Satterthwaite degrees of freedom
 df = se^4 / ((s1^2/n1)^2/(n1-1) + (s2^2/n2)^2/(n2-1)) and the two-tailed p-value
-P(|T_df| >= |t|) = I_{df/(df+t^2)}(df/2, 1/2), the regularized incomplete beta function
-(computed here with its continued fraction, so scipy is not a dependency).
+P(|T_df| >= |t|) = I_{df/(df+t^2)}(df/2, 1/2), the regularized incomplete beta function.
+:func:`compare` computes it with ``scipy.stats.ttest_ind(equal_var=False)``
+(:func:`welch_scipy`); :func:`welch` is an own implementation (the incomplete beta function by
+its continued fraction) kept as a cross-check (tests/experiments/test_stats.py compares them).
 
 The comparisons of each experiment (:func:`comparisons`): scalability, each agent count
 against the next larger one (do more agents finish sooner?); robustness, the delivery rates
@@ -29,6 +31,7 @@ import statistics
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from typing import Literal
 
 from pgswarm.experiments.specs import ExperimentSpec
 from pgswarm.experiments.summary import Group
@@ -44,6 +47,7 @@ __all__ = [
     "format_tests",
     "t_two_tailed_p",
     "welch",
+    "welch_scipy",
     "write_tests",
 ]
 
@@ -131,6 +135,28 @@ def welch(a: Sequence[float], b: Sequence[float]) -> Welch | None:
     return Welch(t=t, df=df, p=t_two_tailed_p(t, df))
 
 
+def welch_scipy(a: Sequence[float], b: Sequence[float]) -> Welch | None:
+    """:func:`welch` computed by ``scipy.stats.ttest_ind(a, b, equal_var=False)`` (two-sided);
+    None in the same cases."""
+    n1, n2 = len(a), len(b)
+    if n1 < 2 or n2 < 2:
+        return None
+    v1 = statistics.variance(a) / n1
+    v2 = statistics.variance(b) / n2
+    se2 = v1 + v2
+    if se2 <= 0:
+        return None
+    import warnings
+
+    from scipy import stats
+
+    with warnings.catch_warnings():  # nearly equal samples: scipy warns, the value stands
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = stats.ttest_ind(a, b, equal_var=False)
+    df = se2 * se2 / (v1 * v1 / (n1 - 1) + v2 * v2 / (n2 - 1))
+    return Welch(t=float(res.statistic), df=df, p=float(res.pvalue))
+
+
 def bonferroni(p: float, m: int) -> float:
     """The Bonferroni-adjusted p-value of one of ``m`` comparisons: min(1, p * m)."""
     if m < 1:
@@ -183,9 +209,13 @@ def _note(n1: int, n2: int, what: str) -> str:
     return "not enough runs: no variance (every sample of both groups equal; se = 0)"
 
 
-def compare(spec: ExperimentSpec, groups: Sequence[Group]) -> list[Test]:
+def compare(
+    spec: ExperimentSpec, groups: Sequence[Group], method: Literal["scipy", "own"] = "scipy"
+) -> list[Test]:
     """The tests of ``spec``'s comparisons over the summary ``groups``, Bonferroni-corrected
-    over the comparisons that could be tested."""
+    over the comparisons that could be tested. method: 'scipy' (:func:`welch_scipy`) or 'own'
+    (:func:`welch`)."""
+    test_fn = welch_scipy if method == "scipy" else welch
     by_label = {g.group: g for g in groups}
     what = "periods" if spec.measure == "rate" else "completed runs"
     out: list[Test] = []
@@ -193,7 +223,7 @@ def compare(spec: ExperimentSpec, groups: Sequence[Group]) -> list[Test]:
         g1, g2 = by_label.get(l1), by_label.get(l2)
         a = g1.samples if g1 is not None else []
         b = g2.samples if g2 is not None else []
-        res = welch(a, b)
+        res = test_fn(a, b)
         test = Test(
             experiment=spec.name,
             world=spec.world,

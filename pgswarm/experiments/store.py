@@ -12,15 +12,27 @@ them.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import os
+import subprocess
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 from pgswarm.errors import InputError
 
-__all__ = ["COLUMNS", "RETRIED", "RunStore", "format_periods", "parse_periods"]
+__all__ = [
+    "COLUMNS",
+    "PARQUET_TYPES",
+    "RETRIED",
+    "RunStore",
+    "code_version",
+    "format_periods",
+    "parse_periods",
+    "read_parquet_rows",
+    "write_parquet",
+]
 
 COLUMNS: tuple[str, ...] = (
     "experiment",
@@ -52,9 +64,108 @@ COLUMNS: tuple[str, ...] = (
 """runs.csv's columns. bricks: deliveries (bricks put down at a destination, removals back
 into the field included); bricks_per_min: bricks per simulated minute; periods: for churn runs,
 ``agents:deliveries:ticks`` of each period, ';'-separated; run: the run's index under the base
-seed; seed: the run's own seed; message: why a run was refused or failed."""
+seed; seed: the run's own seed; pgswarm_version: the code that ran it (:func:`code_version`);
+message: why a run was refused or failed."""
 RETRIED: tuple[str, ...] = ("refused", "error")
 """Outcomes a rerun retries (their rows are dropped first)."""
+
+
+PARQUET_TYPES: dict[str, str] = {
+    "agents": "int64",
+    "run": "int64",
+    "seed": "int64",
+    "ticks": "int64",
+    "bricks": "int64",
+    "agents_final": "int64",
+    "replans": "int64",
+    "bricks_per_area": "int64",
+    "max_ticks": "int64",
+    "base_seed": "int64",
+    "sim_s": "float64",
+    "wall_s": "float64",
+    "bricks_per_min": "float64",
+    "completed": "bool",
+    "world_goal": "bool",
+    "agents_done": "bool",
+}
+"""runs.parquet's typed columns (the others are strings; an empty CSV cell is null)."""
+PARQUET_EXTRA: tuple[str, ...] = ("scenario", "base_seed")
+"""Columns runs.parquet adds from experiment.json (what every row of the folder shares)."""
+
+
+@functools.lru_cache(maxsize=1)
+def code_version() -> str:
+    """``pgswarm.__version__``, plus ``+git.<git describe --always --dirty>`` of the source
+    tree when it is a git checkout (e.g. ``0.1.0+git.8137228-dirty``); once per process."""
+    from pgswarm import __version__
+
+    try:
+        described = subprocess.run(
+            ["git", "describe", "--always", "--dirty", "--tags"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        described = ""
+    return f"{__version__}+git.{described}" if described else __version__
+
+
+def _typed(column: str, text: str | None) -> Any:
+    """A runs.csv cell as its runs.parquet value (None for an empty cell)."""
+    if text is None or text == "":
+        return None
+    kind = PARQUET_TYPES.get(column)
+    if kind == "int64":
+        return int(float(text))
+    if kind == "float64":
+        return float(text)
+    if kind == "bool":
+        return text.lower() == "true"
+    return text
+
+
+def write_parquet(
+    path: str | Path, rows: Iterable[Mapping[str, str]], config: Mapping[str, Any]
+) -> Path:
+    """``runs.parquet`` (atomically) from runs.csv rows: every column of :data:`COLUMNS`
+    typed as :data:`PARQUET_TYPES` says, plus :data:`PARQUET_EXTRA` from ``config`` (the
+    folder's experiment.json). pandas (``read_parquet``), polars and pyarrow open it directly.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from pgswarm.results import atomic_path
+
+    rows = list(rows)
+    names = [*COLUMNS, *PARQUET_EXTRA]
+    arrays = []
+    for name in names:
+        if name in PARQUET_EXTRA:
+            value = config.get(name)
+            cells = [None if value is None else str(value) for _ in rows]
+        else:
+            cells = [r.get(name) for r in rows]
+        values = [_typed(name, c) for c in cells]
+        kind = PARQUET_TYPES.get(name, "string")
+        arrow = {"int64": pa.int64, "float64": pa.float64, "bool": pa.bool_}.get(kind, pa.string)
+        arrays.append(pa.array(values, type=arrow()))
+    table = pa.Table.from_arrays(arrays, names=names)
+    table = table.replace_schema_metadata(
+        {"pgswarm": code_version(), "experiment": json.dumps(dict(config), sort_keys=True)}
+    )
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+    return Path(path)
+
+
+def read_parquet_rows(path: str | Path) -> list[dict[str, Any]]:
+    """runs.parquet's rows as dicts of typed values (None for nulls)."""
+    import pyarrow.parquet as pq
+
+    return pq.read_table(path).to_pylist()
 
 
 def format_periods(periods: Iterable[Mapping[str, int]]) -> str:
@@ -127,6 +238,14 @@ class RunStore:
         except (OSError, ValueError):
             return {}
         return data if isinstance(data, dict) else {}
+
+    def config(self) -> dict[str, Any]:
+        """What experiment.json records (empty when there is none)."""
+        return self._config()
+
+    def write_parquet(self) -> Path:
+        """``runs.parquet`` beside runs.csv, from its rows (rewritten each time)."""
+        return write_parquet(self.folder / "runs.parquet", self.rows(), self._config())
 
     def rows(self) -> list[dict[str, str]]:
         """Every row of runs.csv (none when it does not exist), as strings by column."""

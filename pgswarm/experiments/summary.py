@@ -22,7 +22,7 @@ from pathlib import Path
 from pgswarm.experiments.specs import ExperimentSpec
 from pgswarm.experiments.store import RETRIED, parse_periods
 
-__all__ = ["Group", "format_table", "summarise", "write_summary"]
+__all__ = ["Group", "ci95", "format_table", "summarise", "write_summary"]
 
 
 @dataclass
@@ -30,7 +30,8 @@ class Group:
     """One summary row (one bar or box of the figure).
 
     samples: the values the statistics are over (runs' times, or periods' rates); value: the
-    compared quantity (see :class:`ExperimentSpec`); ratio: value / paper.
+    compared quantity (see :class:`ExperimentSpec`); ratio: value / paper; std: the samples'
+    standard deviation (n - 1).
     """
 
     experiment: str
@@ -50,6 +51,10 @@ class Group:
     ratio: float | None
     bricks_per_min: float | None
     samples: list[float]
+    ci95_low: float | None = None
+    """The mean's 95 % confidence interval (Student's t, n - 1 degrees of freedom): low end."""
+    ci95_high: float | None = None
+    """... and high end (None with fewer than two samples)."""
 
 
 def _f(text: str) -> float | None:
@@ -70,6 +75,19 @@ def _stats(values: Sequence[float]) -> tuple[float | None, float | None, float |
         return None, None, None
     std = statistics.stdev(values) if len(values) > 1 else None
     return statistics.median(values), statistics.fmean(values), std
+
+
+def ci95(values: Sequence[float]) -> tuple[float | None, float | None]:
+    """The 95 % confidence interval of the mean of ``values``: mean -+ t(0.975, n - 1) s / sqrt(n)
+    (scipy's Student t quantile); (None, None) with fewer than two values."""
+    n = len(values)
+    if n < 2:
+        return None, None
+    from scipy import stats
+
+    mean = statistics.fmean(values)
+    half = float(stats.t.ppf(0.975, n - 1)) * statistics.stdev(values) / math.sqrt(n)
+    return mean - half, mean + half
 
 
 def _rate(spec: ExperimentSpec, deliveries: float, ticks: float) -> float:
@@ -110,6 +128,7 @@ def summarise(spec: ExperimentSpec, rows: Sequence[Mapping[str, str]]) -> list[G
             samples = [v for r in members if (v := _measure(spec, r)) is not None]
             value = None
         median, mean, std = _stats(samples)
+        low, high = ci95(samples)
         if spec.compare == "mean":
             value = mean
         bpm = [v for r in members if (v := _f(r["bricks_per_min"])) is not None]
@@ -134,6 +153,8 @@ def summarise(spec: ExperimentSpec, rows: Sequence[Mapping[str, str]]) -> list[G
                 ratio=None,
                 bricks_per_min=statistics.median(bpm) if bpm else None,
                 samples=samples,
+                ci95_low=low,
+                ci95_high=high,
             )
         )
     if spec.compare == "speedup":
@@ -180,11 +201,17 @@ def _num(v: float | None, digits: int = 1) -> str:
     return f"{v:.{digits}f}"
 
 
+def _ci(g: Group, digits: int) -> str:
+    if g.ci95_low is None or g.ci95_high is None:
+        return "-"
+    return f"[{_num(g.ci95_low, digits)}, {_num(g.ci95_high, digits)}]"
+
+
 def format_table(spec: ExperimentSpec, groups: Sequence[Group]) -> str:
     """The summary as a text table beside the paper's numbers."""
     head = (
         f"{spec.x_label[:10]:>10}  {'runs':>4}  {'done':>4}  {'n':>4}  {'median':>8}  "
-        f"{'mean':>8}  {'std':>7}  {'compared':>8}  {'paper':>7}  {'ratio':>5}  "
+        f"{'mean':>8}  {'std':>7}  {'95% CI of the mean':>19}  {'compared':>8}  {'paper':>7}  {'ratio':>5}  "
         f"{'bricks/min':>10}  outcomes"
     )
     digits = 2 if spec.measure != "ticks" else 0
@@ -197,6 +224,7 @@ def format_table(spec: ExperimentSpec, groups: Sequence[Group]) -> str:
         lines.append(
             f"{g.group:>10}  {g.runs:4d}  {g.completed:4d}  {g.n:4d}  "
             f"{_num(g.median, digits):>8}  {_num(g.mean, digits):>8}  {_num(g.std, digits):>7}  "
+            f"{_ci(g, digits):>19}  "
             f"{_num(g.value, 2):>8}  {_num(g.paper, 2):>7}  {_num(g.ratio, 2):>5}  "
             f"{_num(g.bricks_per_min, 2):>10}  {g.outcomes or '-'}"
         )

@@ -6,7 +6,9 @@ extends one with fewer. :func:`sweep` runs the jobs not yet in the store, serial
 local process pool, and appends each row to the store as its run ends. A run the runner
 refuses (a ConfigError, e.g. churn in a world that cannot add robots) is a row with outcome
 'refused' and the message; any other failure of one run is a row 'error', and the sweep goes
-on. Ctrl-C stops the sweep: the interrupted runs write no row, finished ones are kept.
+on. Ctrl-C stops the sweep: the interrupted runs write no row, finished ones are kept. With
+the 'ray' engine the runs are Ray tasks (a cluster, or a local Ray instance; ray is imported
+only then); the rows are the same.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 from pgswarm.experiments.specs import ExperimentSpec, Treatment
 from pgswarm.experiments.store import RunStore, format_periods
 
-__all__ = ["Job", "check_spec", "jobs_for", "run_job", "run_seeds", "sweep"]
+__all__ = ["ENGINES", "Job", "check_spec", "jobs_for", "run_job", "run_seeds", "sweep"]
 
 
 def run_seeds(base: int, runs: int) -> list[int]:
@@ -100,7 +102,7 @@ def _options(spec: ExperimentSpec, treatment: Treatment, seed: int) -> Any:
 
 
 def _base_row(job: Job) -> dict[str, Any]:
-    from pgswarm import __version__
+    from pgswarm.experiments.store import code_version
 
     spec = job.spec
     return {
@@ -114,7 +116,7 @@ def _base_row(job: Job) -> dict[str, Any]:
         "layout": spec.layout or "",
         "bricks_per_area": spec.bricks_per_area,
         "max_ticks": spec.max_ticks,
-        "pgswarm_version": __version__,
+        "pgswarm_version": code_version(),
     }
 
 
@@ -179,20 +181,40 @@ def _init_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent stops the pool
 
 
+ENGINES: tuple[str, ...] = ("local", "ray")
+"""Where a sweep's runs run: 'local' (this process, or a local process pool) or 'ray' (tasks
+of a Ray cluster, or of a local Ray instance)."""
+
+
 def sweep(
     jobs: Sequence[Job],
     store: RunStore,
     workers: int = 1,
     on_row: Callable[[dict[str, Any]], None] | None = None,
     progress: Callable[[Any], None] | None = None,
+    engine: str = "local",
+    address: str | None = None,
 ) -> int:
     """Run ``jobs``, appending each finished run's row to ``store`` as it ends.
 
-    workers: processes (1: in this process, where ``progress`` gets the runner's
-    :class:`pgswarm.runner.ProgressInfo` every 100 ticks). on_row: called after each row is
-    stored. Returns the rows written. Ctrl-C (KeyboardInterrupt) is re-raised after the
-    finished rows are stored; an interrupted run writes none.
+    workers: processes (local engine; 1: in this process, where ``progress`` gets the
+    runner's :class:`pgswarm.runner.ProgressInfo` every 100 ticks), or the CPUs of the local
+    Ray instance (ray engine without ``address``). engine: one of :data:`ENGINES`. address:
+    the Ray cluster to submit to ('auto', 'HOST:PORT' or 'ray://HOST:PORT', passed to
+    ``ray.init``); None starts a local Ray instance with ``workers`` CPUs. on_row: called after
+    each row is stored. Returns the rows written. Ctrl-C (KeyboardInterrupt) is re-raised after
+    the finished rows are stored; an interrupted run writes none. A run's row is the same
+    whichever engine ran it (but its wall time).
+
+    Raises:
+        ConfigError: unknown engine, or an address with the local engine.
     """
+    from pgswarm.errors import ConfigError, choices
+
+    if engine not in ENGINES:
+        raise ConfigError(f"unknown engine '{engine}'; engines: {choices(ENGINES)}", key="--engine")
+    if address is not None and engine != "ray":
+        raise ConfigError("--address needs --engine ray", key="--address")
     written = 0
 
     def keep(row: dict[str, Any]) -> None:
@@ -204,6 +226,10 @@ def sweep(
         if on_row is not None:
             on_row(row)
 
+    if engine == "ray":
+        if jobs:
+            _ray_sweep(jobs, keep, workers, address)
+        return written
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
             keep(run_job(job, progress))
@@ -222,6 +248,47 @@ def sweep(
         raise
     pool.shutdown()
     return written
+
+
+def _ray_sweep(
+    jobs: Sequence[Job],
+    keep: Callable[[dict[str, Any]], None],
+    workers: int,
+    address: str | None,
+) -> None:
+    """Run ``jobs`` as Ray tasks (one CPU each), at most a few per CPU in flight, handing each
+    row to ``keep`` as its task ends. Joins the cluster at ``address``, or starts a local
+    instance with ``workers`` CPUs (shut down again at the end); an instance already
+    initialised in this process is used as it is."""
+    import ray
+
+    started = False
+    if not ray.is_initialized():
+        if address is None:
+            ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+        started = True
+    try:
+        task = ray.remote(num_cpus=1, max_retries=0)(_pool_job)
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        window = max(4, 2 * cpus)  # enough to keep every CPU busy, few to cancel on Ctrl-C
+        queue = list(reversed(jobs))
+        running: list[Any] = []
+        try:
+            while queue or running:
+                while queue and len(running) < window:
+                    running.append(task.remote(queue.pop()))
+                done, running = ray.wait(running, num_returns=1)
+                for ref in done:
+                    keep(ray.get(ref))
+        except BaseException:
+            for ref in running:
+                ray.cancel(ref, force=True)
+            raise
+    finally:
+        if started:
+            ray.shutdown()
 
 
 def _one_line(exc: BaseException) -> str:

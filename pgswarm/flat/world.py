@@ -176,8 +176,12 @@ class FlatWorld:
         self.brick_area = np.full(m, -1, np.int64)  # index into layout.area_order when in a slot
         self.brick_slot = np.full(m, -1, np.int64)
         self.brick_holder = np.full(m, -1, np.int64)  # robot row holding or grasping it
-        self._visible_cache: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        self._vis_tables: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._visible_cache: dict[
+            int, tuple[np.ndarray, np.ndarray, np.ndarray, list[int], list[str], list[str | None]]
+        ] = {}
+        self._vis_tables: dict[
+            int, tuple[list[int], list[int], list[float], list[float], list[float]]
+        ] = {}
         # Robots.
         self._a = _Agents()
         self._rows: dict[str, int] = {}
@@ -606,55 +610,83 @@ class FlatWorld:
         self._visible_cache.clear()
         self._vis_tables.clear()
 
-    def _candidates(self, colour: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Bricks not held, of a colour (-1: all): indices (k,), x (k,), y (k,) [m]."""
+    def _candidates(
+        self, colour: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[int], list[str], list[str | None]]:
+        """Bricks not held, of a colour (-1: all): indices (k,), x (k,), y (k,) [m], and as
+        Python lists their indices, colour names and areas (None: on the floor)."""
         cached = self._visible_cache.get(colour)
         if cached is None:
             mask = self.brick_state != _HELD
             if colour >= 0:
                 mask &= self.brick_colour == colour
             idx = np.flatnonzero(mask)
-            cached = (idx, self.brick_xy[idx, 0].copy(), self.brick_xy[idx, 1].copy())
+            areas = self.layout.area_order
+            in_slot = (self.brick_state[idx] == _SLOT).tolist()
+            cached = (
+                idx,
+                self.brick_xy[idx, 0].copy(),
+                self.brick_xy[idx, 1].copy(),
+                idx.tolist(),
+                [BRICK_COLORS[c] for c in self.brick_colour[idx].tolist()],
+                [
+                    areas[a] if slot else None
+                    for a, slot in zip(self.brick_area[idx].tolist(), in_slot, strict=True)
+                ],
+            )
             self._visible_cache[colour] = cached
         return cached
 
     def _visible(self, row: int, colour: str | None) -> list[Sighting]:
         ci = -1 if colour is None else BRICK_COLORS.index(colour)
-        idx, bx, by = self._candidates(ci)
-        if idx.size == 0:
-            return []
-        cfg = self.config
-        # One (robots x bricks) distance table per colour and tick, shared by every robot that
-        # looks this tick (cheaper than one small computation per robot).
         table = self._vis_tables.get(ci)
         if table is None:
-            pos = self._a.pos
-            tdx = bx[None, :] - pos[:, 0:1]
-            tdy = by[None, :] - pos[:, 1:2]
-            td2 = tdx * tdx + tdy * tdy
-            table = self._vis_tables[ci] = (tdx, tdy, td2, td2 <= cfg.sense_range**2)
-        near = np.flatnonzero(table[3][row])
-        if near.size == 0:
+            table = self._vis_tables[ci] = self._near_table(ci)
+        starts, ks, dxs, dys, d2s = table
+        lo, hi = starts[row], starts[row + 1]
+        if lo == hi:
             return []
+        _, _, _, handles, names, where = self._candidates(ci)
         x, y = self._pos_list[row]
-        dx, dy, d2 = table[0][row], table[1][row], table[2][row]
         h = self._heading_list[row]
         ch, sh = math.cos(h), math.sin(h)
-        cos_half = math.cos(cfg.fov / 2)
+        cos_half = math.cos(self.config.fov / 2)
         out = []
-        areas = self.layout.area_order
-        for k, dxk, dyk, d2k in zip(
-            near.tolist(), dx[near].tolist(), dy[near].tolist(), d2[near].tolist(), strict=True
-        ):
-            dist = math.sqrt(d2k)
+        for j in range(lo, hi):
+            dxk, dyk = dxs[j], dys[j]
+            dist = math.sqrt(d2s[j])
             if dxk * ch + dyk * sh >= cos_half * dist:
-                b = int(idx[k])
-                area = areas[self.brick_area[b]] if self.brick_state[b] == _SLOT else None
-                out.append(
-                    Sighting(b, BRICK_COLORS[self.brick_colour[b]], x + dxk, y + dyk, dist, area)
-                )
+                k = ks[j]
+                out.append(Sighting(handles[k], names[k], x + dxk, y + dyk, dist, where[k]))
         out.sort(key=lambda s: (s.distance, s.handle))
         return out
+
+    def _near_table(
+        self, ci: int
+    ) -> tuple[list[int], list[int], list[float], list[float], list[float]]:
+        """Every robot row's candidate bricks of colour ``ci`` (-1: all) within the camera's
+        range, computed once per colour and tick for every robot that may look: (starts,
+        k, dx, dy, d2) with robot row r's entries at [starts[r], starts[r + 1]), k the index
+        into :meth:`_candidates`, dx, dy the offsets brick - robot [m] and d2 their squared
+        length [m^2], in candidate order."""
+        idx, bx, by, *_ = self._candidates(ci)
+        pos = self._a.pos
+        rows = len(pos)
+        if idx.size == 0 or rows == 0:
+            return [0] * (rows + 1), [], [], [], []
+        tdx = bx[None, :] - pos[:, 0:1]
+        tdy = by[None, :] - pos[:, 1:2]
+        td2 = tdx * tdx + tdy * tdy
+        r, k = np.nonzero(td2 <= self.config.sense_range**2)  # row-major: grouped by row
+        starts = np.zeros(rows + 1, np.int64)
+        np.cumsum(np.bincount(r, minlength=rows), out=starts[1:])
+        return (
+            starts.tolist(),
+            k.tolist(),
+            tdx[r, k].tolist(),
+            tdy[r, k].tolist(),
+            td2[r, k].tolist(),
+        )
 
     def _in_reach(self, row: int, x: float, y: float) -> bool:
         px, py = self._pos_list[row]

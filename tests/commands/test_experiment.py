@@ -45,6 +45,7 @@ def test_a_small_sweep_writes_rows_summary_and_figure(
         assert float(summary[label]["std"]) == pytest.approx(statistics.stdev(ticks), rel=1e-5)
         assert summary[label]["runs"] == "2" and summary[label]["completed"] == "2"
     assert Image.open(out / "figure.png").format == "PNG"
+    assert (out / "figure.svg").is_file() and (out / "runs.parquet").is_file()
     text = capsys.readouterr().out
     assert "Scalability in the flat world" in text and "paper: section 4.1" in text
 
@@ -178,6 +179,7 @@ def test_usage_errors_exit_2_with_the_choices(
         (["--seed", "-1"], "--seed: must be an integer in 0..4294967295"),
         (["--layout", "tiny"], "layouts: 'large', 'physical'"),
         (["--agents", "0"], "agent counts must be >= 1"),
+        (["--address", "auto"], "--address: needs --engine ray"),
     ],
 )
 def test_bad_values_exit_1(
@@ -198,8 +200,11 @@ def test_help_names_the_experiments_and_the_paper(capsys: pytest.CaptureFixture[
         "adaptability",
         "--runs",
         "--jobs",
+        "--engine",
+        "--address",
         "23,537",
         "0.53",
         "runs.csv",
+        "runs.parquet",
     ):
         assert word in out

@@ -109,3 +109,36 @@ def test_bad_settings_name_the_key(kw, key):
     with pytest.raises(ConfigError) as info:
         Radio(**kw)
     assert info.value.key == key
+
+
+@pytest.mark.parametrize("extra", [False, True])
+def test_each_inbox_gets_its_neighbours_messages_in_port_order(extra: bool) -> None:
+    """One broadcast per sender (the fast path) or one sender with two (the general path):
+    every receiver gets exactly the messages of the senders within range, in the order the
+    ports were made, and the copies are counted."""
+    import random
+
+    rng = random.Random(2)
+    radio = Radio(range_m=1.0)
+    ids = [f"a{i}" for i in range(30)]
+    pos = {a: (rng.uniform(0, 4), rng.uniform(0, 3)) for a in ids}
+    ports = [radio.port(a) for a in ids]
+    sent: dict[str, list[str]] = {}
+    for i, (a, p) in enumerate(zip(ids, ports, strict=True)):
+        if i % 3 == 2:
+            continue  # a silent port still receives
+        sent[a] = [f"{a}:0"] + ([f"{a}:1"] if extra and i == 4 else [])
+        for m in sent[a]:
+            p.send(m)
+    radio.deliver(pos, now=0)
+
+    def near(a: str, b: str) -> bool:
+        (ax, ay), (bx, by) = pos[a], pos[b]
+        return a != b and (ax - bx) ** 2 + (ay - by) ** 2 <= 1.0
+
+    total = 0
+    for a, p in zip(ids, ports, strict=True):
+        want = [m for b in ids if b in sent and near(b, a) for m in sent[b]]
+        assert p.receive() == want
+        total += len(want)
+    assert radio.sent == total > 0

@@ -236,3 +236,51 @@ def test_a_small_flat_sweep_writes_tests_csv(
     text = capsys.readouterr().out
     assert "Welch two-tailed t-tests" in text and "2 vs 3" in text
     assert text.index("Welch") > text.index("paper:")  # under the summary table
+
+
+def test_scipy_and_own_welch_agree_and_so_do_their_comparisons() -> None:
+    import random
+
+    from pgswarm.experiments.specs import spec as make_spec
+    from pgswarm.experiments.stats import welch_scipy
+    from pgswarm.experiments.summary import Group
+
+    rng = random.Random(11)
+    for _ in range(20):
+        a = [rng.gauss(100, 15) for _ in range(rng.randint(2, 30))]
+        b = [rng.gauss(rng.uniform(80, 120), rng.uniform(1, 40)) for _ in range(rng.randint(2, 30))]
+        own, ref = welch(a, b), welch_scipy(a, b)
+        assert own is not None and ref is not None
+        assert own.t == pytest.approx(ref.t, rel=1e-9)
+        assert own.p == pytest.approx(ref.p, rel=1e-8, abs=1e-14)
+        assert own.df == ref.df
+    assert welch_scipy([1.0], [1.0, 2.0]) is None and welch_scipy([2.0, 2.0], [3.0, 3.0]) is None
+    sp = make_spec("scalability", "flat", [4, 8, 16])
+
+    def group(label: str, samples: list[float]) -> Group:
+        return Group(
+            "scalability",
+            "flat",
+            label,
+            len(samples),
+            len(samples),
+            "",
+            "",
+            len(samples),
+            None,
+            None,
+            None,
+            "",
+            None,
+            None,
+            None,
+            None,
+            samples,
+        )
+
+    groups = [group("4", [10.0, 12.0, 11.0]), group("8", [7.0, 6.5, 8.0]), group("16", [5.0])]
+    by_scipy, by_own = compare(sp, groups), compare(sp, groups, method="own")
+    assert [t.pair for t in by_scipy] == ["4 vs 8", "8 vs 16"]
+    assert by_scipy[0].p == pytest.approx(by_own[0].p, rel=1e-8)
+    assert by_scipy[0].p_bonferroni == pytest.approx(by_own[0].p_bonferroni, rel=1e-8)
+    assert by_scipy[1].p is None and by_scipy[1].note.startswith("not enough runs")

@@ -78,3 +78,39 @@ def test_periods_round_trip() -> None:
     assert text == "16:30:500;8:7:240"
     assert parse_periods(text) == [(16, 30, 500), (8, 7, 240)]
     assert parse_periods("") == []
+
+
+def test_parquet_holds_every_row_typed_with_the_folder_settings(tmp_path: Path) -> None:
+    import pyarrow.parquet as pq
+
+    from pgswarm.experiments.store import PARQUET_EXTRA, read_parquet_rows
+
+    store = RunStore(tmp_path / "exp")
+    store.open({**CONFIG, "scenario": "brick_layering", "base_seed": 7})
+    store.append({**_row("4", 11), "agents": 4, "wall_s": 0.25, "pgswarm_version": "0.1.0"})
+    store.append({**_row("8", 12, "tick_limit"), "agents": 8, "world_goal": False})
+    path = store.write_parquet()
+    assert path == tmp_path / "exp" / "runs.parquet"
+    table = pq.read_table(path)
+    assert table.column_names == [*COLUMNS, *PARQUET_EXTRA]
+    assert str(table.schema.field("seed").type) == "int64"
+    assert str(table.schema.field("completed").type) == "bool"
+    assert str(table.schema.field("wall_s").type) == "double"
+    rows = read_parquet_rows(path)
+    assert [(r["treatment"], r["seed"], r["agents"], r["completed"]) for r in rows] == [
+        ("4", 11, 4, True),
+        ("8", 12, 8, False),
+    ]
+    assert rows[0]["wall_s"] == 0.25 and rows[1]["wall_s"] is None
+    assert rows[1]["world_goal"] is False and rows[0]["world_goal"] is None
+    assert rows[0]["base_seed"] == 7 and rows[1]["scenario"] == "brick_layering"
+    assert rows[0]["pgswarm_version"] == "0.1.0" and rows[0]["message"] is None
+    assert b"experiment" in table.schema.metadata
+
+
+def test_code_version_starts_with_the_package_version() -> None:
+    from pgswarm import __version__
+    from pgswarm.experiments.store import code_version
+
+    version = code_version()
+    assert version == __version__ or version.startswith(f"{__version__}+git.")

@@ -122,3 +122,35 @@ def test_check_spec_refuses_what_every_run_would() -> None:
         check_spec(spec("scalability", "flat", [2], layout="tiny"))
     with pytest.raises(ConfigError, match="beyond the run's --max-ticks"):
         check_spec(spec("robustness", "flat", max_ticks=100))
+
+
+def _comparable(rows: list[dict[str, str]]) -> list[tuple[tuple[str, str], ...]]:
+    """The rows without their wall times, in (treatment, seed) order."""
+    return sorted(tuple(sorted((k, v) for k, v in r.items() if k != "wall_s")) for r in rows)
+
+
+def test_an_unknown_engine_or_a_local_address_is_refused(tmp_path: Path) -> None:
+    store = RunStore(tmp_path / "e")
+    store.open(SMALL.config())
+    with pytest.raises(ConfigError, match="engines: 'local', 'ray'"):
+        sweep([], store, engine="dask")
+    with pytest.raises(ConfigError, match="needs --engine ray"):
+        sweep([], store, address="auto")
+
+
+def test_the_ray_engine_gives_the_local_engines_rows(tmp_path: Path) -> None:
+    """A local Ray instance with 2 CPUs runs a tiny sweep: the same rows as the local engine
+    (wall times aside)."""
+    pytest.importorskip("ray")
+    import ray
+
+    jobs = jobs_for(SMALL, run_seeds(3, 2))
+    local, remote = RunStore(tmp_path / "local"), RunStore(tmp_path / "ray")
+    for store in (local, remote):
+        store.open(SMALL.config())
+    assert sweep(jobs, local, workers=1) == 4
+    assert not ray.is_initialized()
+    assert sweep(jobs, remote, workers=2, engine="ray") == 4
+    assert not ray.is_initialized()  # the instance it started is shut down again
+    assert _comparable(remote.rows()) == _comparable(local.rows())
+    assert {r["outcome"] for r in remote.rows()} == {"completed"}

@@ -226,3 +226,47 @@ def test_bricks_per_colour_override_and_config() -> None:
     world = FlatWorld(layout, seed=0, config=FlatConfig(dt=0.1), bricks_per_colour=2)
     assert len(world.bricks()) == 8
     assert world.config.dt == 0.1
+
+
+def test_visible_bricks_match_a_per_brick_reference_as_the_world_changes() -> None:
+    """The shared per-tick sighting tables give, for every robot and colour, exactly the
+    bricks a direct per-brick check gives (range, field of view, nearest first), also after
+    robots move, bricks are picked and placed, and a robot joins mid-tick."""
+    layout = load_scenario("brick_layering").layout("large")
+    world = FlatWorld(layout, seed=5, robots=24)
+    cfg = world.config
+
+    def reference(agent: str, colour: str | None) -> list[tuple[int, float, float, float]]:
+        x, y, h = world.pose_of(agent)
+        out = []
+        for b, (c, bx, by, where) in enumerate(world.bricks()):
+            if where == "held" or (colour is not None and c != colour):
+                continue
+            dx, dy = bx - x, by - y
+            d = math.sqrt(dx * dx + dy * dy)
+            if (
+                d <= cfg.sense_range
+                and dx * math.cos(h) + dy * math.sin(h) >= math.cos(cfg.fov / 2) * d
+            ):
+                out.append((b, x + dx, y + dy, d))
+        return sorted(out, key=lambda s: (s[3], s[0]))
+
+    rng = np.random.default_rng(1)
+    checked = 0
+    for tick in range(40):
+        for agent in world.robot_ids:
+            skills = world.robot(agent)
+            for colour in (None, "red", "white"):
+                got = [(s.handle, s.x, s.y, s.distance) for s in skills.visible_bricks(colour)]
+                want = reference(agent, colour)
+                assert got == want  # the same float operations: equal to the last bit
+                checked += len(got)
+            seen = skills.visible_bricks()
+            if seen and seen[0].distance < cfg.reach and world.held_colour(agent) is None:
+                skills.pick(seen[0].handle)  # a multi-tick grasp: the bricks change state
+            else:
+                skills.drive_to(*(rng.uniform(-3, 3, 2)), tolerance=0.1)
+        if tick == 20:
+            world.add_robot()
+        world.step()
+    assert checked > 100
