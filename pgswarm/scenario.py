@@ -179,6 +179,24 @@ class Layout:
                 return name
         return None
 
+    def area_near(self, x: float, y: float, reach: float) -> str | None:
+        """The area whose rectangle is nearest the point (x, y) [m], if it lies within ``reach``
+        [m] of it (inside counts as 0; ties go to the first in ``area_order``), else None.
+
+        A brick pushed into the gap between two rows, or just out in front of a row, belongs
+        to the row it came from as far as a robot can tell: the nearer one.
+        """
+        best, best_d = None, float("inf")
+        for name in self.area_order:
+            a = self.areas[name]
+            lo, hi = a.low, a.high
+            dx = max(lo[0] - x, 0.0, x - hi[0])
+            dy = max(lo[1] - y, 0.0, y - hi[1])
+            d = (dx * dx + dy * dy) ** 0.5
+            if d <= reach and d < best_d:
+                best, best_d = name, d
+        return best
+
 
 @dataclass(frozen=True)
 class Scenario:

@@ -292,3 +292,23 @@ def test_area_at_finds_the_first_area_holding_a_point() -> None:
     assert layout.area_at(*outside) is None
     assert layout.area_at(*outside, margin=0.002) == "area1"
     assert layout.area_at(*layout.field.center) is None
+
+
+def test_area_near_attributes_gaps_and_aprons_to_the_nearest_row() -> None:
+    layout = load_scenario("brick_layering").layout("physical")
+    a3, a4 = layout.areas["area3"], layout.areas["area4"]
+    x = float(a4.center[0])
+    # Inside a row: that row, whatever the reach.
+    assert layout.area_near(x, float(a4.center[1]), 0.0) == "area4"
+    # In the 5 mm gap between area3 and area4: the nearer row.
+    gap_lo, gap_hi = float(a4.high[1]), float(a3.low[1])
+    assert gap_hi - gap_lo == pytest.approx(0.005)
+    assert layout.area_near(x, gap_lo + 0.001, 0.05) == "area4"
+    assert layout.area_near(x, gap_hi - 0.001, 0.05) == "area3"
+    # In front of area4 (toward the field): area4 within reach, the floor beyond it.
+    assert layout.area_near(x, float(a4.low[1]) - 0.03, 0.05) == "area4"
+    assert layout.area_near(x, float(a4.low[1]) - 0.06, 0.05) is None
+    assert layout.area_at(x, float(a4.low[1]) - 0.03) is None
+    # Off the end of a row: the distance counts in x too.
+    assert layout.area_near(float(a4.high[0]) + 0.04, float(a4.center[1]), 0.05) == "area4"
+    assert layout.area_near(float(a4.high[0]) + 0.04, float(a4.center[1]), 0.03) is None

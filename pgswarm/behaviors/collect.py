@@ -33,6 +33,14 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   row only when those in front are empty. A brick seen lying in one (shoved or dropped there)
   is taken out first by a robot with empty hands: delivered if it is of the item's colour,
   else put down in the field (not a delivery).
+- A robot filling a row from the field also tidies bricks of its item that are out of place:
+  in its destination or the row right behind it but not seated (``Sighting.seated``: pushed
+  into the gap between rows or out in front, where the robot still attributes them to the
+  nearest row), or sitting in the row behind among more bricks of other colours. It takes
+  them and delivers them into its destination. The pick reports the row it came from, so the
+  executive takes the brick off that row's count (:meth:`Collect.removed`): a brick counted
+  when placed and knocked out afterwards is counted once, not twice. In the flat world bricks
+  are in slots or on the floor, so none of this arises there.
 - Durations are in seconds and counted in ticks of the skills' control period (``Skills.dt``),
   so the flat world (0.2 s) and the twin (0.05 s) wait equally long.
 - :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
@@ -56,7 +64,7 @@ from enum import Enum
 
 import numpy as np
 
-from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Skills
+from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting, Skills
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
 from pgswarm.scenario import BRICK_COLORS
@@ -143,6 +151,11 @@ class Collect:
         self._visit_ticks = _ticks(VISIT_TIME, dt)
         self._shunned: list[tuple[float, float, int]] = []  # (x, y [m], until tick)
         self._front = self._rows_in_front(skills, destination)
+        self._tidied = self._rows_tidied(skills, destination) if source == FIELD else frozenset()
+        # Bricks of every colour matter where rows in front are cleared or a row behind is
+        # tidied; otherwise only the item's.
+        self._look_for: str | None = None if self._front or len(self._tidied) > 1 else item
+        self._tidying = False  # the brick approached is one to tidy (_misplaced)
         self.item = item
         self.source = source
         self.destination = destination
@@ -262,14 +275,25 @@ class Collect:
             # field) must not keep the robot seeking for bricks that are not there. A brick in
             # a row in front of the destination comes first (it blocks the way; module doc).
             where = None if self.source == FIELD else self.source
-            seen_now = s.visible_bricks(None if self._front else self.item)
-            takeable = [
+            seen_now = s.visible_bricks(self._look_for)
+            front = [
                 b for b in seen_now if b.area in self._front and not self._is_shunned(b.x, b.y)
-            ] or [
+            ]
+            misplaced = [
                 b
                 for b in seen_now
-                if b.colour == self.item and b.area == where and not self._is_shunned(b.x, b.y)
+                if not front and self._misplaced(b, seen_now) and not self._is_shunned(b.x, b.y)
             ]
+            self._tidying = bool(misplaced)
+            takeable = (
+                front
+                or misplaced
+                or [
+                    b
+                    for b in seen_now
+                    if b.colour == self.item and b.area == where and not self._is_shunned(b.x, b.y)
+                ]
+            )
             if takeable:
                 seen = takeable[0]
                 self._last_seen = self._clock
@@ -352,17 +376,22 @@ class Collect:
 
     def _approach(self) -> Status:
         s = self.skills
-        if self._since % self._look == 0 and not any(
-            b.handle == self._handle for b in s.visible_bricks(None if self._front else self.item)
-        ):
-            x, y, _ = s.pose()
-            if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
-                self._go(Phase.SEEK)  # gone (taken by another robot) or out of view: look again
-                return Status.RUNNING
+        if self._since % self._look == 0:
+            seen = s.visible_bricks(self._look_for)
+            target = next((b for b in seen if b.handle == self._handle), None)
+            if target is None:
+                x, y, _ = s.pose()
+                if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
+                    self._go(Phase.SEEK)  # gone (taken by another robot) or out of view
+                    return Status.RUNNING
+            elif self._tidying and not self._misplaced(target, seen):
+                return self._leave_be(target)
         if self._since > self._approach_patience:
             self._go(Phase.SEEK)
             return Status.RUNNING
         if s.drive_to(*self._target, tolerance=0.8 * s.reach) is Status.SUCCESS:
+            if self._tidying and not self._still_misplaced():
+                return Status.RUNNING
             self._go(Phase.PICK)
             return self._pick()
         return Status.RUNNING
@@ -504,6 +533,56 @@ class Collect:
             if 0.0 < ahead < float(np.hypot(*(field - centre))) and side < reach:
                 out.append(name)
         return frozenset(out)
+
+    def _misplaced(self, b: Sighting, seen: list[Sighting]) -> bool:
+        """Whether ``b`` is a brick of the item out of place in the rows this action fills
+        (``_rows_tidied``): off its row (not seated: pushed into a gap or out in front), or in
+        the row behind the destination among more bricks of other colours than of the item
+        (that row is full, of another colour, by the time this one is filled). Filling a row,
+        the robot takes such bricks and delivers them; taking one counts as taking it out of
+        the row it is attributed to (a removal the executive sees), so a brick counted when
+        placed and then knocked out is not counted twice."""
+        if b.area not in self._tidied or b.colour != self.item:
+            return False
+        if not b.seated:
+            return True
+        if b.area == self.destination:
+            return False
+        mine = sum(1 for o in seen if o.area == b.area and o.colour == self.item)
+        return sum(1 for o in seen if o.area == b.area) - mine > mine
+
+    def _still_misplaced(self) -> bool:
+        """Look again at the brick to tidy from near it (the estimate is finer there): True if
+        it still looks misplaced or is out of view, else leave it be (SEEK) and False."""
+        seen = self.skills.visible_bricks(self._look_for)
+        target = next((b for b in seen if b.handle == self._handle), None)
+        if target is None or self._misplaced(target, seen):
+            return True
+        self._leave_be(target)
+        return False
+
+    def _leave_be(self, b: Sighting) -> Status:
+        """A brick approached to tidy sits where it belongs after all (seen from nearer, or
+        set right meanwhile): pass it over for ``BLOCKED_TIME`` and seek again."""
+        self._shunned.append((b.x, b.y, self._clock + self._blocked_ticks))
+        self._go(Phase.SEEK)
+        return Status.RUNNING
+
+    @classmethod
+    def _rows_tidied(cls, skills: Skills, destination: str) -> frozenset[str]:
+        """The rows whose misplaced bricks of the item a robot filling ``destination`` from the
+        field takes (:meth:`_misplaced`): the destination and the row right behind it (the
+        nearest area that has the destination in front of it; the base reaches a brick pushed
+        back into it without standing on the destination). Empty for an emptying action."""
+        if destination == FIELD:
+            return frozenset()
+        centre = np.asarray(skills.region(destination).center)
+        behind = [
+            (float(np.hypot(*(np.asarray(skills.region(a).center) - centre))), a)
+            for a in skills.areas()
+            if a != destination and destination in cls._rows_in_front(skills, a)
+        ]
+        return frozenset([destination, *([min(behind)[1]] if behind else [])])
 
     def _is_shunned(self, x: float, y: float) -> bool:
         """Whether (x, y) [m] is a brick recently failed to pick (expired entries dropped)."""

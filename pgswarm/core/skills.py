@@ -53,7 +53,11 @@ class Sighting(NamedTuple):
     handle: an opaque detection id, valid for :meth:`Skills.pick` while the brick stays in view
     (the flat world uses its brick index); colour: one of pgswarm.scenario.BRICK_COLORS;
     x, y: position estimate in the world frame [m]; distance: from the robot's centre [m];
-    area: name of the area whose slot holds the brick, or None for a brick on the floor.
+    area: name of the area whose slot holds the brick, or None for a brick on the floor;
+    seated: False for a brick the robot attributes to ``area`` that does not lie well inside
+    it (pushed into the gap between rows, or out in front of its row): a misplaced brick that
+    the robot filling that area tidies (see pgswarm.behaviors.collect). Always True for a brick
+    on the floor, and in the flat world, whose bricks are in slots or on the floor.
     """
 
     handle: int
@@ -62,6 +66,7 @@ class Sighting(NamedTuple):
     y: float
     distance: float
     area: str | None
+    seated: bool = True
 
 
 class Skills(Protocol):

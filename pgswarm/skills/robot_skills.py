@@ -98,7 +98,10 @@ class SkillsConfig:
     reach [m] (the Approach / docking then square up); sense_range: camera range [m]; fov:
     horizontal field of view used for brick sightings [rad]; floor_z_max: a brick whose centre
     is higher is held, not on the floor [m]; slot_tolerance: a brick centre within this of a slot
-    centre occupies it [m]; place_reach: slot distance from the waist axis when docked [m];
+    centre occupies it [m]; slot_footprint: (along the row, across it) half-extents [m] of the
+    box round a slot centre within which a brick counts as sitting in that slot (for
+    ``seat_margin``; footprints of bricks lying across the row overlap when their centres are
+    nearer than 31.8 mm along it); place_reach: slot distance from the waist axis when docked [m];
     dock_timeout, settle_time: [s]; backoff: distance reversed after a place [m]; row_margin:
     a filled row's forbidden box is the area grown by this [m]; carry_angular: yaw rate limit
     while holding a brick [rad/s]; carry_accel: (linear [m/s^2], angular [rad/s^2]) ramp
@@ -116,6 +119,10 @@ class SkillsConfig:
     fov: float = math.radians(90.0)
     floor_z_max: float = 0.03
     slot_tolerance: float = 0.03
+    slot_footprint: tuple[float, float] = (0.035, 0.05)
+    occupancy_range: float = 1.0
+    """A brick seen farther than this [m] does not make a slot occupied (``slot_states``): the
+    pose error (about 1.5 deg) moves it by several cm there."""
     place_reach: float = 0.15
     dock_timeout: float = 25.0
     settle_time: float = 0.4
@@ -139,6 +146,16 @@ class SkillsConfig:
     area_margin: float = 0.002
     """An area's rectangle is grown by this [m] on every side when deciding which area holds a
     point (as the twin world's sensor does)."""
+    row_apron: float = 0.05
+    """A brick within this of an area's rectangle (in the gap between two rows, or just in front
+    of a row) is attributed to the nearest such area, not to the floor [m]: it was pushed or
+    dropped out of that row, and taking it counts as taking it out of the row."""
+    seat_margin: float = 0.015
+    """A brick attributed to an area is seated there unless it lies clearly off it: its centre
+    outside the area's rectangle grown by this [m], or outside every slot's ``slot_footprint``
+    box grown by this. Only then is it misplaced (``Sighting.seated`` False). The margin covers
+    the error of a position estimate (the pose error moves every brick seen by 1-3 cm), so
+    that bricks sitting well are not taken out and put back for nothing."""
     obstacle_range: float = 0.6
     """Bricks seen within this distance of the robot's centre are obstacles for the Approach of
     a pick [m]."""
@@ -321,6 +338,7 @@ class RobotSkills:
         self._regions: dict[str, Region] = {FIELD: layout.field, **layout.areas}
         self._slots = {name: layout.areas[name].slots() for name in layout.area_order}
         self._filled: dict[str, None] = {}  # areas seen holding a brick (forbidden to drive on)
+        self._uncounted: set[int] = set()  # bricks this robot let fall off a row, not delivered
         self._action: _Action | None = None
         self._pick: Pick | None = None
         self._held: str | None = None
@@ -376,10 +394,12 @@ class RobotSkills:
             dist = math.hypot(dx, dy)
             if dist > cfg.sense_range or dx * math.cos(h) + dy * math.sin(h) < cos_half * dist:
                 continue
-            area = self._area_of(ob.x, ob.y)
+            area = self._row_of(ob.x, ob.y)
+            seated = True
             if area is not None:
                 self._filled[area] = None
-            out.append(Sighting(ob.handle, ob.colour, ob.x, ob.y, dist, area))
+                seated = self._seated(area, ob.x, ob.y)
+            out.append(Sighting(ob.handle, ob.colour, ob.x, ob.y, dist, area, seated))
         out.sort(key=lambda s: (s.distance, s.handle))
         return out
 
@@ -462,14 +482,22 @@ class RobotSkills:
         cfg = self.config
         seen = np.hypot(slots[:, 0] - x, slots[:, 1] - y) <= cfg.sense_range
         occupied = np.zeros(len(slots), bool)
+        unsure = np.zeros(len(slots), bool)
         for ob in self.bricks.observe():
-            if ob.z > cfg.floor_z_max:
+            # A brick occupies slots of the row it is attributed to only (a neighbour row's
+            # brick seen a few cm off must not fill this row's slots), and only when seen from
+            # within occupancy_range: from farther, the pose error is too large to tell which
+            # slot it is in, and the slot is reported unseen rather than occupied.
+            if ob.z > cfg.floor_z_max or self._row_of(ob.x, ob.y) != area:
                 continue
-            d = np.hypot(slots[:, 0] - ob.x, slots[:, 1] - ob.y)
-            occupied |= d <= cfg.slot_tolerance
+            hit = np.hypot(slots[:, 0] - ob.x, slots[:, 1] - ob.y) <= cfg.slot_tolerance
+            if math.hypot(ob.x - x, ob.y - y) <= cfg.occupancy_range:
+                occupied |= hit
+            else:
+                unsure |= hit
         out = np.full(len(slots), SLOT_UNSEEN, np.int8)
         out[seen & occupied] = SLOT_OCCUPIED
-        out[seen & ~occupied] = SLOT_FREE
+        out[seen & ~occupied & ~unsure] = SLOT_FREE
         if np.any(seen & occupied):
             self._filled[area] = None
         return out
@@ -511,7 +539,7 @@ class RobotSkills:
             x, y, _ = self.pose()
             cfg = self.config
             occupied = {
-                self._area_of(ob.x, ob.y) for ob in self.bricks.observe() if ob.z <= cfg.floor_z_max
+                self._row_of(ob.x, ob.y) for ob in self.bricks.observe() if ob.z <= cfg.floor_z_max
             }
             for name in list(self._filled):
                 slots = self._slots[name]
@@ -544,6 +572,23 @@ class RobotSkills:
 
     def _area_of(self, x: float, y: float) -> str | None:
         return self.layout.area_at(x, y, self.config.area_margin)
+
+    def _slots_hit(self, area: str, x: float, y: float, grow: float = 0.0) -> np.ndarray:
+        """(capacity,) bool: the slots of ``area`` that a brick centred at (x, y) [m] occupies
+        (its centre in a slot's ``slot_footprint`` box grown by ``grow`` [m], axes along and
+        across the row)."""
+        slots = self._slots[area]
+        size = self.layout.areas[area].size
+        along, across = (v + grow for v in self.config.slot_footprint)
+        dx, dy = np.abs(slots[:, 0] - x), np.abs(slots[:, 1] - y)
+        if size[0] < size[1]:  # a row along y
+            dx, dy = dy, dx
+        return (dx < along) & (dy < across)
+
+    def _row_of(self, x: float, y: float) -> str | None:
+        """The row a brick at (x, y) [m] belongs to as far as the robot can tell: the nearest
+        area within ``row_apron`` (see SkillsConfig), or None for the floor."""
+        return self.layout.area_near(x, y, self.config.row_apron)
 
     def _cancel(self) -> None:
         """Drop the skill in progress; closing its program runs its ``finally`` clauses (a
@@ -591,7 +636,7 @@ class RobotSkills:
         # row; the pick then grasps from where the base stands. ``docked`` says where.
         docked: str | None = None
         normal: np.ndarray | None = None
-        row = None if seen is None else self._area_of(seen.x, seen.y)  # the brick's row, if any
+        row = None if seen is None else self._row_of(seen.x, seen.y)  # the brick's row, if any
         if seen is not None:
             if row is not None:
                 docked, normal = row, self._row_normal(self.layout.areas[row])
@@ -664,12 +709,15 @@ class RobotSkills:
         if ok:
             self._pick = pick
             self._held = colour
+            uncounted = handle in self._uncounted
+            self._uncounted.discard(handle)
             self._note(
                 "picked",
                 f"in {pick.attempts_used} attempt(s), width {(pick.width or 0) * 1e3:.1f} mm, "
-                + (f"from {docked}" if approach is None else f"approached {approach.moved}"),
+                + (f"from {docked}" if approach is None else f"approached {approach.moved}")
+                + (" (one it let fall off a row)" if uncounted else ""),
                 colour=colour,
-                area=row,
+                area=None if uncounted else row,
                 brick=handle,
             )
         else:
@@ -718,13 +766,21 @@ class RobotSkills:
         away from the field across the area's long side."""
         return self._facing(self._row_normal(area), slot_xy)
 
-    def _bricks_in(self, area: str) -> set[int]:
-        """Handles of the bricks seen on the floor inside ``area`` now."""
-        return {
-            ob.handle
-            for ob in self.bricks.observe()
-            if ob.z <= self.config.floor_z_max and self._area_of(ob.x, ob.y) == area
-        }
+    def _bricks_in_rows(self) -> dict[int, tuple[str, bool]]:
+        """The bricks seen on the floor in a row now: handle -> (the row it is attributed to,
+        see ``_row_of``; whether it is seated there, see ``_seated``)."""
+        out = {}
+        for ob in self.bricks.observe():
+            if ob.z <= self.config.floor_z_max and (row := self._row_of(ob.x, ob.y)) is not None:
+                out[ob.handle] = (row, self._seated(row, ob.x, ob.y))
+        return out
+
+    def _seated(self, area: str, x: float, y: float) -> bool:
+        """Whether a brick seen centred at (x, y) [m] sits in ``area`` (``seat_margin``)."""
+        m = self.config.seat_margin
+        return self.layout.area_near(x, y, m) == area and bool(
+            np.any(self._slots_hit(area, x, y, m))
+        )
 
     def _clear_of_wall(self, slot_xy: np.ndarray, heading: float) -> np.ndarray:
         """Place point for a slot: moved back along the docking heading [rad] so that a
@@ -802,25 +858,35 @@ class RobotSkills:
         target = self._clear_of_wall(slot_xy, goal[2])
         dx, dy = float(target[0]) - x, float(target[1]) - y
         local = (math.cos(h) * dx + math.sin(h) * dy, -math.sin(h) * dx + math.cos(h) * dy)
-        before = self._bricks_in(area)
+        before = self._bricks_in_rows()
         colour = self._held
         ok = yield from self._release(local)
-        landed = bool(self._bricks_in(area) - before)
+        new = {h: v for h, v in self._bricks_in_rows().items() if h not in before}
+        landed = any(v == (area, True) for v in new.values())
+        if not landed:
+            # A new brick seen in the rows but not seated in this one (it bounced into a gap,
+            # out in front, or into the next row) was not delivered: it is not counted, so
+            # taking it again is not a removal either (see ``_pick_steps``).
+            self._uncounted.update(new)
         if not ok and self._held is None and landed:
             # The fingers lost the brick late in the descent, but the camera now sees a brick
-            # in the row that was not there before: delivered into the area, off its slot.
+            # seated in the row that was not there before: delivered.
             ok = True
             self._note(
                 "slipped_into_row",
-                f"the brick landed off slot {slot}",
+                f"the brick landed in slot {slot}'s row",
                 colour=colour,
                 area=area,
                 slot=slot,
             )
         elif ok and not landed:
-            ok = False  # released, but no new brick is seen in the row (bounced or knocked out)
+            ok = False  # released, but no new brick is seen seated in the row
             self._note(
-                "missed_row", "no new brick seen in the row", colour=colour, area=area, slot=slot
+                "missed_row",
+                "no new brick seen seated in the row" + (" (one landed off it)" if new else ""),
+                colour=colour,
+                area=area,
+                slot=slot,
             )
         self._note("placed" if ok else "place_failed", colour=colour, area=area, slot=slot)
         return ok

@@ -246,6 +246,40 @@ def test_rows_in_front_of_the_destination_are_the_ones_nearer_the_field() -> Non
     }
 
 
+def test_a_robot_filling_a_row_tidies_it_and_the_row_behind() -> None:
+    """Which sightings count as misplaced bricks of the item (pgswarm.behaviors.collect doc)."""
+    from pgswarm.core.skills import Sighting
+
+    layout = load_scenario("brick_layering").layout("physical")
+    robot = FlatWorld(layout, seed=0).add_agent("a")
+    rng = np.random.default_rng(0)
+    tidied = {
+        area: Collect(robot, "white", "field", area, rng)._tidied for area in layout.area_order
+    }
+    assert tidied == {
+        "area1": {"area1"},
+        "area2": {"area2", "area1"},
+        "area3": {"area3", "area2"},
+        "area4": {"area4", "area3"},
+    }
+    assert Collect(robot, "white", "area4", "field", rng)._tidied == set()
+    fill4 = Collect(robot, "white", "field", "area4", rng)
+
+    def seen(colour: str, area: str | None, seated: bool = True) -> Sighting:
+        return Sighting(0, colour, 0.0, 0.0, 1.0, area, seated)
+
+    greens = [seen("green", "area3")] * 3
+    assert fill4._misplaced(seen("white", "area4", seated=False), [])
+    assert not fill4._misplaced(seen("white", "area4"), [])  # seated in the destination
+    assert not fill4._misplaced(seen("green", "area4", seated=False), [])  # not the item
+    assert fill4._misplaced(seen("white", "area3", seated=False), [])
+    stray = seen("white", "area3")
+    assert fill4._misplaced(stray, [*greens, stray])  # among more bricks of other colours
+    assert not fill4._misplaced(stray, [stray, seen("white", "area3"), greens[0]])
+    assert not fill4._misplaced(seen("white", "area2", seated=False), [])  # two rows back
+    assert not fill4._misplaced(seen("white", None), [])  # on the floor: a source brick
+
+
 def test_bricks_taken_out_of_other_rows_are_reported_as_removals() -> None:
     """A robot filling area1 clears a green lying in area2 in front of it: collect reports
     (area2, green) once, so the executive can take it off area2's count; picks from its own

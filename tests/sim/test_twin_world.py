@@ -415,6 +415,63 @@ def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> N
     assert events[:2] == ["picked", "put_down"]  # the stray first, not a delivery
 
 
+def collect_counting_removals(
+    world: TwinWorld, item: str, destination: str, n: int, budget: float, seed: int
+) -> tuple[int, list[tuple[str, str]]]:
+    """As :func:`collect_in` for a fill action, also gathering what ``removed()`` reports."""
+    collect = Collect(world.robot("r0"), item, "field", destination, np.random.default_rng(seed))
+    done, removed = 0, []
+    while world.time < budget and done < n:
+        if collect.tick() is Status.SUCCESS:
+            done += 1
+        removed += collect.removed()
+        world.step()
+    return done, removed
+
+
+def test_a_brick_knocked_out_in_front_of_its_row_is_put_back_and_counted_as_removed(
+    layout,
+) -> None:
+    """A white brick lies 2.5 cm in front of area4 (knocked out after it was counted there):
+    the robot filling area4 takes it as a brick of that row, not of the field, so collect
+    reports it as removed from area4 (the executive takes it off the count) and puts it back
+    into a slot. Counted as a field brick it would be counted twice."""
+    world = TwinWorld(layout, robots=1, bricks={"white": 2}, seed=4)
+    knocked, other = world.brick_handles("white")
+    area4 = layout.areas["area4"]
+    x = float(area4.slots()[1][0])
+    world.set_brick(knocked, x, float(area4.low[1]) - 0.025, 0.0)
+    world.set_brick(other, 0.4, -0.3, 0.0)
+    assert world.area_counts()[("area4", "white")] == 0
+    delivered, removed = collect_counting_removals(world, "white", "area4", 2, 240.0, 4)
+    events = world.robot("r0").events
+    assert delivered == 2, events
+    picks = {e.brick: e.area for e in events if e.kind == "picked"}
+    assert picks == {knocked: "area4", other: None}
+    assert removed == [("area4", "white")]
+    assert world.area_counts()[("area4", "white")] == 2
+    assert not world.scene.warnings()
+
+
+def test_a_stray_of_the_item_in_the_row_behind_is_moved_into_the_destination(layout) -> None:
+    """area3 is full of green but for a white brick sitting in its last slot: the robot filling
+    area4 with white takes the stray (reported removed from area3) and places it in area4."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 3, "white": 1}, seed=5)
+    slots = layout.areas["area3"].slots()
+    for handle, (x, y) in zip(world.brick_handles("green"), slots[:3], strict=True):
+        world.set_brick(handle, float(x), float(y), 0.0)
+    stray = world.brick_handles("white")[0]
+    world.set_brick(stray, float(slots[3][0]), float(slots[3][1]), 0.0)
+    assert world.area_counts()[("area3", "white")] == 1
+    delivered, removed = collect_counting_removals(world, "white", "area4", 1, 200.0, 5)
+    assert delivered == 1, world.robot("r0").events
+    assert removed == [("area3", "white")]
+    counts = world.area_counts()
+    assert counts[("area3", "white")] == 0 and counts[("area4", "white")] == 1
+    assert counts[("area3", "green")] == 3
+    assert not world.scene.warnings()
+
+
 @pytest.mark.slow
 def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     layout = load_scenario("brick_layering").layout("large")
