@@ -13,6 +13,8 @@ from pgswarm.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK
 
 # Subcommand modules under pgswarm/commands/, in the order --help lists them.
 COMMANDS: tuple[str, ...] = (
+    "agent",
+    "arena",
     "bench",
     "demo",
     "detector",
@@ -23,6 +25,7 @@ COMMANDS: tuple[str, ...] = (
     "replay",
     "report",
     "run",
+    "twin",
     "view",
 )
 

@@ -27,6 +27,7 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     "sim": (*ABOVE_WORLDS, _P + "flat"),
     "perception": (*ABOVE_WORLDS, *BACKENDS, _P + "skills"),
     "comms": (*ABOVE_WORLDS[:1], *BACKENDS, _P + "skills", _P + "runner"),
+    "hardware": ABOVE_WORLDS + BACKENDS + ROBOT_SIDE,
     # telemetry hooks into the runner and reads worlds by their attributes; it renders the
     # twin only through pgswarm.sim.render (video), never a behaviour, skill or the flat world
     "telemetry": (_P + "commands", _P + "behaviors", _P + "skills", _P + "grasp", _P + "flat"),
@@ -88,6 +89,25 @@ def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
             elif isinstance(node, ast.ImportFrom) and node.module:
                 names = [node.module]
             if any(n == "mujoco" or n.startswith("mujoco.") for n in names):
+                bad.append(f"{rel}:{node.lineno}")
+    assert bad == []
+
+
+def test_only_the_hardware_package_imports_cyclonedds() -> None:
+    """DDS is the hardware backend's (pgswarm/hardware); commands reach it through that package."""
+    bad = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE)
+        if rel.parts[0] == "hardware":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                names = [node.module]
+            if any(n == "cyclonedds" or n.startswith("cyclonedds.") for n in names):
                 bad.append(f"{rel}:{node.lineno}")
     assert bad == []
 

@@ -1,5 +1,13 @@
-"""Real robots over ROS 2: the LoCoBot topic map and (imported lazily) the DDS backend.
+"""Real robots over ROS 2: the LoCoBot topic map, the fleet file and (imported lazily) DDS.
+
+- :mod:`~pgswarm.hardware.topic_map`: topic names and types per robot namespace;
+- :mod:`~pgswarm.hardware.fleet`: the validated fleet file (robots, network, key, safety);
+- :mod:`~pgswarm.hardware.ros_types`: ROS 2 messages as Cyclone DDS types (ROS 2 type names);
+- :mod:`~pgswarm.hardware.dds`: one DDS participant with ROS 2-named topics;
+- :mod:`~pgswarm.hardware.ros_robot`: :class:`pgswarm.robot.Robot` over DDS, with the watchdog,
+  the e-stop and stale-sensor errors;
+- :mod:`~pgswarm.hardware.token_link`: the swarm's authenticated token topic.
 
 Nothing in this package's import path imports a DDS library; modules that talk DDS import it
-inside their functions (the ``[hardware]`` extra).
+inside their functions (the ``cyclonedds`` package, the ``[hardware]`` extra).
 """
