@@ -31,7 +31,7 @@ from pgswarm.planning import (  # noqa: E402
 )
 
 DATA = ROOT / "tests" / "planning" / "data"
-SCEN = ROOT / "scenarios"
+SCEN = ROOT / "pgswarm" / "assets" / "scenarios"
 
 
 def gripper(n: int) -> PlanningProblem:

@@ -3,9 +3,9 @@
 Each number is defined here once; every other module imports it from here (``pgswarm.models``,
 ``pgswarm.robot`` and ``pgswarm.core.bricks`` re-export the ones their callers use). Sources:
 ``ref:N`` is line N of ../shared/reference/locobot_px100.md (which names the public file each
-fact came from); the model READMEs (models/locobot_px100/README.md, models/duplo/README.md) give
-the derivation of the MJCF from them. tests/test_facts.py checks every fact against the compiled
-models and against the reference file.
+fact came from); the model READMEs (pgswarm/assets/models/locobot_px100/README.md and
+.../duplo/README.md) give the derivation of the MJCF from them. tests/test_facts.py checks every
+fact against the compiled models and against the reference file.
 
 This module is pure Python: it imports nothing but the standard library (tests/test_layers.py).
 """

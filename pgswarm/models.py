@@ -1,7 +1,8 @@
 """Where the twin's MJCF models live, how to load them as specs, and the constants they encode.
 
-The models themselves are data: ``models/locobot_px100/locobot_px100.xml`` (the LoCoBot PX100,
-Kobuki base) and ``models/duplo/duplo_2x4.xml`` (a Duplo 2x4 brick); their READMEs give every
+The models themselves are data shipped inside the package (:mod:`pgswarm.assets`):
+``pgswarm/assets/models/locobot_px100/locobot_px100.xml`` (the LoCoBot PX100, Kobuki base) and
+``pgswarm/assets/models/duplo/duplo_2x4.xml`` (a Duplo 2x4 brick); their READMEs give every
 number's source. This module hands them out as :class:`mujoco.MjSpec` objects so that a scene can
 be composed with ``frame.attach_body(spec.body("base"), prefix="r0/")`` and repeats, in Python,
 the physical facts its callers use (wheel geometry for twist -> wheel speeds, brick size, gripper
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import mujoco
 
+from pgswarm.assets import asset_dir
 from pgswarm.errors import ConfigError, choices
 from pgswarm.facts import (
     ARM_JOINTS,
@@ -52,8 +54,9 @@ __all__ = [
     "wheel_speeds",
 ]
 
-MODELS_DIR: Path = Path(__file__).resolve().parents[1] / "models"
-"""The repository's ``models/`` folder (one sub-folder per asset)."""
+MODELS_DIR: Path = asset_dir("models")
+"""The package's ``pgswarm/assets/models/`` folder (one sub-folder per asset), found through
+importlib.resources, so an installed wheel has it too."""
 
 ROBOT_XML: Path = MODELS_DIR / "locobot_px100" / "locobot_px100.xml"
 ROBOT_SCENE_XML: Path = MODELS_DIR / "locobot_px100" / "scene.xml"

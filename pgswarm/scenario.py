@@ -1,4 +1,5 @@
-"""Scenario files: ``scenarios/<name>/`` with ``domain.pddl``, ``problem.pddl``, ``scenario.yaml``.
+"""Scenario files: ``scenarios/<name>/`` with ``domain.pddl``, ``problem.pddl``, ``scenario.yaml``
+(the shipped ones in ``pgswarm/assets/scenarios/``, :data:`SCENARIOS_DIR`).
 
 The YAML holds what is not PDDL: the mappings (M_act, M_pred; validated by the executive) and one
 or more *layouts*, the physical arrangement of a world (arena, field, target areas and their
@@ -20,6 +21,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from pgswarm.assets import asset_dir
 from pgswarm.errors import ConfigError, InputError, choices
 
 __all__ = [
@@ -36,7 +38,9 @@ __all__ = [
     "slot_fit_error",
 ]
 
-SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIOS_DIR: Path = asset_dir("scenarios")
+"""The shipped scenarios, ``pgswarm/assets/scenarios/`` (found through importlib.resources, so an
+installed wheel has them too); :func:`load_scenario` takes a name under it or any folder."""
 BRICK_COLORS = ("red", "yellow", "green", "white")
 MAX_SCENARIO_BYTES = 1024 * 1024
 """Largest scenario.yaml read [bytes] (the shipped ones are ~10 kB)."""
@@ -235,7 +239,7 @@ def available_scenarios(root: Path = SCENARIOS_DIR) -> list[str]:
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load ``scenarios/<name>`` (by name), a scenario folder, or its ``scenario.yaml`` (by path).
+    """Load ``SCENARIOS_DIR/<name>`` (by name), a scenario folder, or its scenario.yaml (by path).
 
     Raises:
         ConfigError: unknown scenario, missing file, a file that is too large or not UTF-8,

@@ -70,7 +70,11 @@ print(",".join(sorted(m for m in heavy if m in sys.modules)))
     "argv",
     [
         ["plan", "--scenario", "brick_layering"],
-        ["plan", "scenarios/brick_layering/domain.pddl", "scenarios/brick_layering/problem.pddl"],
+        [
+            "plan",
+            "pgswarm/assets/scenarios/brick_layering/domain.pddl",
+            "pgswarm/assets/scenarios/brick_layering/problem.pddl",
+        ],
     ],
 )
 def test_plan_and_help_import_nothing_heavy(argv: list[str]) -> None:

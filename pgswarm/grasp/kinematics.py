@@ -1,9 +1,9 @@
 """Inverse kinematics of the PX100 arm with mink, on a kinematic MuJoCo model of the arm alone.
 
-The model is the robot MJCF (``models/locobot_px100/locobot_px100.xml``) with every joint but the
-four arm joints removed (no free joint, wheels, fingers or camera tower), so its configuration is
-exactly (waist, shoulder, elbow, wrist_angle) [rad]. Nothing here steps physics: it is the arm's
-geometry, the same on the twin and on hardware.
+The model is the robot MJCF (``pgswarm/assets/models/locobot_px100/locobot_px100.xml``) with
+every joint but the four arm joints removed (no free joint, wheels, fingers or camera tower), so its
+configuration is exactly (waist, shoulder, elbow, wrist_angle) [rad]. Nothing here steps physics:
+it is the arm's geometry, the same on the twin and on hardware.
 
 Frames: the robot frame (x forward, y left, z up, origin at the floor contact centre, i.e.
 ``base_footprint``). The tool point is the site ``ee_gripper`` (between the finger tips); its x axis

@@ -1,7 +1,8 @@
 """The arena of a layout as a ``mujoco.MjSpec``: floor, walls, AprilTags, floor markings, cameras.
 
 The fixed part (physics options, lights, materials, default classes) is MJCF in
-``models/arena/arena.xml``; this module adds what the :class:`~pgswarm.scenario.Layout` decides.
+``pgswarm/assets/models/arena/arena.xml``; this module adds what the
+:class:`~pgswarm.scenario.Layout` decides.
 World frame: the layout's (origin at the arena centre on the floor, +y toward the north wall).
 
 Names in the spec: geoms ``floor``, ``wall_north``, ``wall_east``, ``wall_south``, ``wall_west``,
@@ -19,13 +20,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from pgswarm.assets import asset_dir
 from pgswarm.errors import ConfigError
 from pgswarm.scenario import Layout
 from pgswarm.sim.tags import TAG_CELLS, tag_frame, tag_image
 
 __all__ = ["ARENA_XML", "ArenaOptions", "arena_spec", "validate_layout"]
 
-ARENA_XML = Path(__file__).resolve().parents[2] / "models" / "arena" / "arena.xml"
+ARENA_XML = asset_dir("models") / "arena" / "arena.xml"
 
 _TAG_STANDOFF = 0.0005  # tag plane in front of the wall face [m], against z-fighting
 _FILL_TOP = 0.0004  # top of the field / area fills above the floor [m]

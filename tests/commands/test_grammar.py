@@ -92,6 +92,7 @@ def test_demo_out_is_a_folder_checked_before_any_work(
     assert main(["demo", "--out", str(tmp_path / "demo.json")]) == 1
     assert "--out: expected a folder, not a file name" in capsys.readouterr().err
     (tmp_path / "flat.png").write_bytes(b"earlier")
-    assert main(["demo", str(Path("scenarios/brick_layering")), "--out", str(tmp_path)]) == 1
+    brick = str(Path("pgswarm/assets/scenarios/brick_layering"))
+    assert main(["demo", brick, "--out", str(tmp_path)]) == 1
     assert "file exists; pass --force" in capsys.readouterr().err
     assert (tmp_path / "flat.png").read_bytes() == b"earlier"

@@ -11,7 +11,7 @@ from pgswarm.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "planning" / "data"
-BRICK = ROOT / "scenarios" / "brick_layering"
+BRICK = ROOT / "pgswarm" / "assets" / "scenarios" / "brick_layering"
 
 
 @pytest.fixture(autouse=True)
@@ -37,8 +37,8 @@ def test_text_output_one_line_per_step(capsys: pytest.CaptureFixture[str]) -> No
     code = main(
         [
             "plan",
-            str(ROOT / "scenarios/two_walls/domain.pddl"),
-            str(ROOT / "scenarios/two_walls/problem.pddl"),
+            str(ROOT / "pgswarm/assets/scenarios/two_walls/domain.pddl"),
+            str(ROOT / "pgswarm/assets/scenarios/two_walls/problem.pddl"),
         ]
     )
     out = capsys.readouterr()

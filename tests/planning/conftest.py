@@ -19,7 +19,7 @@ from pgswarm.planning import (
 from pgswarm.planning.validate import interferes
 
 DATA = Path(__file__).resolve().parent / "data"
-SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[2] / "pgswarm" / "assets" / "scenarios"
 
 
 def gripper_text(n: int) -> str:
