@@ -2,7 +2,7 @@
 # Read by `pgswarm agent --hardware hardware/fleet.yaml --robot locobotN` (one agent per robot,
 # on that robot's computer). Relative paths are relative to this file. See hardware/README.md.
 fleet: lab
-scenario: brick_layering      # a scenarios/ name or folder
+scenario: brick_layering      # a shipped scenario's name (pgswarm/assets/scenarios/) or a folder
 layout: physical              # the scenario layout that matches the real arena
 robots:                       # name = the agent id; namespace = the Interbotix robot_name
   - {name: locobot1, namespace: locobot1, camera: cameras/locobot1.yaml}

@@ -10,6 +10,7 @@ __all__ = [
     "EXIT_NO_AGENTS",
     "EXIT_OK",
     "EXIT_REPLAN_STORM",
+    "EXIT_REPLAY_MISMATCH",
     "EXIT_TICK_LIMIT",
     "EXIT_UNSOLVABLE",
     "EXIT_USAGE",
@@ -33,6 +34,8 @@ EXIT_NO_AGENTS = 6
 """``run``: events removed every agent."""
 EXIT_REPLAN_STORM = 7
 """``run``: the agents kept replanning without any brick moving."""
+EXIT_REPLAY_MISMATCH = 8
+"""``replay``: a replayed perception estimate differs from the recorded one."""
 EXIT_INTERRUPTED = 130
 """Ctrl-C: stopped from outside (a partial result is written, marked interrupted)."""
 
@@ -55,6 +58,7 @@ EXIT_CODES: dict[int, str] = {
     EXIT_GOAL_NOT_HELD: "run: agents done but the world does not hold the goal",
     EXIT_NO_AGENTS: "run: no agents left",
     EXIT_REPLAN_STORM: "run: replanning storm (no progress)",
+    EXIT_REPLAY_MISMATCH: "replay: a replayed estimate differs from the recorded one",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C); partial result written",
 }
 """Every exit code with its meaning, for --help and the README."""

@@ -270,7 +270,8 @@ class RunOptions:
     """Everything that defines a run (with the scenario); recorded in the result."""
 
     scenario: str
-    """Scenario name (under scenarios/) or folder."""
+    """A shipped scenario's name (``pgswarm/assets/scenarios/``), a scenario folder or its
+    scenario.yaml."""
     world: WorldName = "flat"
     """World backend: 'flat' (the fast 2D world) or 'twin' (MuJoCo LoCoBots)."""
     layout: str | None = None

@@ -59,12 +59,16 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 def add_scenario(
     parser: argparse.ArgumentParser, optional: str | None = None, alias: bool = False
 ) -> None:
-    """The scenario positional: a name under scenarios/, a folder, or its scenario.yaml.
+    """The scenario positional: a shipped scenario's name (``pgswarm/assets/scenarios/``, see
+    :func:`pgswarm.scenario.available_scenarios`), a scenario folder, or its scenario.yaml.
 
     optional: a default that makes it optional (``nargs='?'``). alias: also accept it as
     ``--scenario SCENARIO`` (read both with :func:`scenario_of`).
     """
-    text = "scenario: a name under scenarios/, a scenario folder, or its scenario.yaml"
+    text = (
+        "scenario: a shipped scenario's name (e.g. brick_layering), a scenario folder, or its "
+        "scenario.yaml"
+    )
     if optional is None:
         parser.add_argument("scenario", metavar="SCENARIO", help=text)
     else:

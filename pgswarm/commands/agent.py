@@ -30,9 +30,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from pgswarm.commands._common import HelpFormatter, add_quiet
+from pgswarm.commands._common import HelpFormatter, add_quiet, exit_epilog
+from pgswarm.exit_codes import EXIT_OK, EXIT_TICK_LIMIT
 
-__all__ = ["register", "run_agent"]
+__all__ = ["EXIT_NOT_DONE", "register", "run_agent"]
+
+EXIT_NOT_DONE = EXIT_TICK_LIMIT
+"""``agent``: the loop ended before the executive was done (outcome ``time_limit``,
+``server_gone``, ``stopped`` or ``interrupted``): the exit code of a tick limit in ``run``."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -41,19 +46,36 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "agent",
         help="run one robot's agent over ROS 2 (hardware mode, or against `pgswarm twin serve`)",
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        epilog=exit_epilog()
+        + f"\nagent: {EXIT_NOT_DONE} when the loop ends before the executive is done (outcome "
+        "time_limit,\n  server_gone, stopped or interrupted; the summary says which)",
         formatter_class=HelpFormatter,
     )
     p.add_argument(
         "--hardware", metavar="FLEET", default=None, help="the fleet file (hardware/fleet.yaml)"
     )
-    p.add_argument("--robot", default=None, help="this robot's name in the fleet (locobot1 ...)")
     p.add_argument(
-        "--key", default=None, help="fleet key file (default: the fleet file's key_file)"
+        "--robot",
+        default=None,
+        metavar="NAME",
+        help="this robot's name in the fleet (locobot1 ...)",
+    )
+    p.add_argument(
+        "--key",
+        default=None,
+        metavar="FILE",
+        help="fleet key file (default: the fleet file's key_file)",
     )
     p.add_argument(
         "--make-key", metavar="FILE", default=None, help="write a new fleet key and exit"
     )
-    p.add_argument("--domain", type=int, default=None, help="override network.domain_id")
+    p.add_argument(
+        "--domain",
+        type=int,
+        default=None,
+        metavar="ID",
+        help="DDS domain (default: the fleet file's network.domain_id)",
+    )
     p.add_argument(
         "--perception",
         default=None,
@@ -61,26 +83,42 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="default: oracle with use_sim_time (a twin), camera otherwise",
     )
     p.add_argument("--seed", type=int, default=0, help="the run seed (as `pgswarm run --seed`)")
-    p.add_argument("--bricks-per-area", type=int, default=None, metavar="K")
+    p.add_argument(
+        "--bricks-per-area",
+        type=int,
+        default=None,
+        metavar="K",
+        help="bricks per area (default: the scenario's)",
+    )
     p.add_argument(
         "--radio-range",
         type=float,
         default=None,
+        metavar="M",
         help="hear only agents whose pose is within this range [m] (default: all)",
     )
     p.add_argument(
-        "--max-time", type=float, default=None, help="give up after this many seconds of ROS time"
+        "--max-time",
+        type=float,
+        default=None,
+        metavar="S",
+        help="give up after this many seconds of ROS time (default: no limit)",
     )
     p.add_argument(
-        "--linger", type=float, default=2.0, help="seconds of ROS time relaying after done"
+        "--linger",
+        type=float,
+        default=2.0,
+        metavar="S",
+        help="seconds of ROS time relaying after done",
     )
     p.add_argument(
         "--server-timeout",
         type=float,
         default=20.0,
+        metavar="S",
         help="sim time: stop when no /clock comes for this long [s wall]",
     )
-    p.add_argument("--json", default=None, help="write the summary here")
+    p.add_argument("--json", default=None, metavar="PATH", help="write the summary here")
     add_quiet(p)
     p.set_defaults(func=_cmd_agent)
 
@@ -96,7 +134,7 @@ def _cmd_agent(args: argparse.Namespace) -> int:
         except FileExistsError:
             raise ConfigError("exists; refusing to overwrite a fleet key", args.make_key) from None
         print(f"wrote a new fleet key to {path} (mode 600): copy it to every robot")
-        return 0
+        return EXIT_OK
     if not args.hardware or not args.robot:
         raise ConfigError(
             "needs --hardware FLEET and --robot NAME (or --make-key FILE)", key="--hardware"
@@ -125,7 +163,7 @@ def _cmd_agent(args: argparse.Namespace) -> int:
             f"{summary['replans']}; packets in {summary['packets']['accepted']} accepted, "
             f"dropped {summary['packets']['dropped']}"
         )
-    return 0 if summary["outcome"] == "done" else 4
+    return EXIT_OK if summary["outcome"] == "done" else EXIT_NOT_DONE
 
 
 class _OracleView:

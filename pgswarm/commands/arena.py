@@ -15,7 +15,15 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from pgswarm.commands._common import HelpFormatter, add_force, add_quiet, add_scenario, scenario_of
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_force,
+    add_quiet,
+    add_scenario,
+    check_out_dir,
+    exit_epilog,
+    scenario_of,
+)
 
 __all__ = ["PAPERS", "register", "tag_pages"]
 
@@ -30,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "arena",
         help="arena tools: print the AprilTags at real size (arena print-tags)",
+        epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
     sub = p.add_subparsers(dest="arena_command", metavar="ACTION", required=True)
@@ -37,15 +46,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "print-tags",
         help="write the arena's tag36h11 images at real size as PDF or PNG",
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
     add_scenario(s, optional="brick_layering", alias=True)
-    s.add_argument("--layout", default=None, help="scenario layout (default: the scenario's)")
-    s.add_argument("--tag-map", default=None, help="a tag map YAML instead of the scenario's tags")
-    s.add_argument("--format", default="pdf", choices=("pdf", "png"))
+    s.add_argument(
+        "--layout", default=None, metavar="NAME", help="scenario layout (default: the scenario's)"
+    )
+    s.add_argument(
+        "--tag-map",
+        default=None,
+        metavar="PATH",
+        help="a tag map YAML (hardware/arena_tags.yaml) instead of the scenario's tags",
+    )
+    s.add_argument(
+        "--format",
+        default="pdf",
+        choices=("pdf", "png"),
+        help="pdf: DIR/tags.pdf, a page per tag; png: DIR/tag36h11_NNN.png per tag",
+    )
     s.add_argument("--dpi", type=int, default=300, help="print resolution [dots per inch]")
-    s.add_argument("--paper", default="a4", choices=sorted(PAPERS))
-    s.add_argument("--out", default="out/tags", help="output folder")
+    s.add_argument("--paper", default="a4", choices=sorted(PAPERS), help="paper size")
+    s.add_argument(
+        "--out", default="out/tags", metavar="DIR", help="output folder (made if missing)"
+    )
     add_force(s)
     add_quiet(s)
     s.set_defaults(func=_cmd_print_tags)
@@ -136,16 +160,13 @@ def _cmd_print_tags(args: argparse.Namespace) -> int:
     tags, source = _tags(args)
     if not tags:
         raise ConfigError(f"no tags in {source}", key="--layout")
-    pages = tag_pages(tags, args.dpi, args.paper, source)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     if args.format == "pdf":
-        targets = [out / "tags.pdf"]
+        names = ["tags.pdf"]
     else:
-        targets = [out / f"tag36h11_{tag_id:03d}.png" for tag_id, _, _ in pages]
-    existing = [p for p in targets if p.exists()]
-    if existing and not args.force:
-        raise ConfigError(f"exists (use --force to replace): {existing[0]}", key="--out")
+        names = [f"tag36h11_{tag_id:03d}.png" for tag_id, _ in tags]
+    targets = list(check_out_dir(args.out, names, bool(args.force)).values())
+    pages = tag_pages(tags, args.dpi, args.paper, source)
+    Path(args.out).mkdir(parents=True, exist_ok=True)
     if args.format == "pdf":
         first, *rest = [page for _, page, _ in pages]
         first.save(targets[0], "PDF", resolution=float(args.dpi), save_all=True, append_images=rest)

@@ -9,7 +9,7 @@
    here), then the twin rendered from above and from robot r0's camera.
 
 Usage: ``pgswarm demo [SCENARIO] [--plan-only] [--agents N] [--seed S] [--out DIR] [--force]
-[--quiet]`` (SCENARIO: a name under scenarios/, a folder or its scenario.yaml; default
+[--quiet]`` (SCENARIO: a shipped scenario's name, a folder or its scenario.yaml; default
 brick_layering). Everything written goes into ``--out DIR`` (default out/demo/): flat.png,
 flat.json, twin_run.png, twin_run.json, twin.png, twin_r0.png; files already there are refused
 before anything runs unless ``--force``. ``--plan-only`` stops after 1. Each part starts with ``[k/4]`` and ends with the time it took; on a terminal the runs show a progress bar

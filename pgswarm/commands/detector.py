@@ -1,7 +1,7 @@
 """``pgswarm detector dataset|train|eval``: make the brick detector from the twin's renders.
 
 - ``dataset [SCENARIO] [--layout L] [--count N] [--seed S] [--size WxH] [--out DIR]`` renders
-  labelled robot-camera views of a scenario's arena (SCENARIO: a name under scenarios/, a
+  labelled robot-camera views of a scenario's arena (SCENARIO: a shipped scenario's name, a
   folder or its scenario.yaml; default brick_layering; domain randomised; boxes from the
   simulator's segmentation) into ``DIR/dataset.npz`` (default out/dataset/).
 - ``train --data DATA [--out DIR]`` trains the detector on CPU (one thread) or on a GPU when one

@@ -16,6 +16,7 @@ import sys
 from pgswarm.commands._common import (
     HelpFormatter,
     add_force,
+    add_quiet,
     exit_epilog,
     quiet_stdout_on_broken_pipe,
 )
@@ -44,6 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     add_force(p)
+    add_quiet(p)
     p.set_defaults(func=inspect_command)
 
 

@@ -5,8 +5,9 @@ Text output: one line per step, parallel actions side by side; a summary goes to
 ``--json``: ``{"steps": [["(fill-area1 red-brick)"], ...], "length": 4, "planner": ...}`` on
 stdout, or with ``--json PATH`` written atomically to PATH with its ``meta``.
 ``SCENARIO [PROBLEM]`` (or ``--scenario NAME``): the scenario's domain and problem, or one of
-its other problem files (a path, or a name under ``scenarios/NAME/problems/`` such as
-``after_step2``).
+its other problem files (a path, or a name in the scenario's ``problems/`` folder such as
+``after_step2``). A scenario is a shipped scenario's name (``pgswarm/assets/scenarios/``), a
+scenario folder or its scenario.yaml.
 
 ``--strict``: the pedantic PDDL reading (a type declared twice, a repeated parameter name in a
 predicate, ``(aircraft?a)``, an undeclared ``(total-cost)`` are errors). ``--features``: the
@@ -50,9 +51,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "files",
         nargs="*",
         metavar="FILE",
-        help="DOMAIN PROBLEM (two PDDL files), or SCENARIO [PROBLEM]: a scenario (a name under "
-        "scenarios/, a folder, or its scenario.yaml) and optionally one of its problems (path "
-        "or problems/ name)",
+        help="DOMAIN PROBLEM (two PDDL files), or SCENARIO [PROBLEM]: a scenario (a shipped "
+        "scenario's name such as brick_layering, a folder, or its scenario.yaml) and optionally "
+        "one of its problems (path or problems/ name)",
     )
     p.add_argument("--scenario", default=None, help="the scenario, as an option (same as SCENARIO)")
     p.add_argument(

@@ -2,12 +2,13 @@
 
 A twin recording made at ``--perception camera`` is replayed tick by tick through the same
 pipeline (AprilTag localisation, EKF, brick detector, brick localisation) and compared with the
-estimates in the file: the exit code is 0 when every estimate is reproduced exactly, 7
-(:data:`EXIT_MISMATCH`) when one differs (the first difference is printed). Any other bag
+estimates in the file: the exit code is 0 when every estimate is reproduced exactly, 8
+(:data:`~pgswarm.exit_codes.EXIT_REPLAY_MISMATCH`) when one differs (the first difference is printed). Any other bag
 (rosbag2-style MCAP with the LoCoBot's topic names from the hardware topic map, or a twin
 recording at perception oracle or truth) is replayed through the same pipeline from its
 odometry, joint states, colour, depth and camera info. Both
-write the replayed estimates to ``--out`` (default: ``RUN.estimates.mcap`` beside the file).
+write the replayed estimates to ``--estimates PATH.mcap`` (default: ``RUN.estimates.mcap``
+beside the file).
 """
 
 from __future__ import annotations
@@ -18,16 +19,18 @@ import sys
 from pgswarm.commands._common import (
     HelpFormatter,
     add_force,
+    add_quiet,
     exit_epilog,
     quiet_stdout_on_broken_pipe,
 )
 from pgswarm.errors import ConfigError
-from pgswarm.exit_codes import EXIT_OK
+from pgswarm.exit_codes import EXIT_OK, EXIT_REPLAY_MISMATCH
 
 __all__ = ["EXIT_MISMATCH", "register", "replay_command"]
 
-EXIT_MISMATCH = 8
-"""``replay``: a replayed estimate differs from the recorded one."""
+EXIT_MISMATCH = EXIT_REPLAY_MISMATCH
+"""``replay``: a replayed estimate differs from the recorded one (the exit code's short name
+here; :data:`pgswarm.exit_codes.EXIT_REPLAY_MISMATCH`)."""
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -41,22 +44,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             f"{EXIT_MISMATCH}: one differs); a ROS 2 bag from a LoCoBot (topic names from the "
             "hardware topic map) is replayed and its estimates written beside it."
         ),
-        epilog=exit_epilog()
-        + f"\n  {EXIT_MISMATCH}  replay: a replayed estimate differs from the recorded one\n",
+        epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
     p.add_argument("recording", metavar="RUN.mcap", help="the MCAP file")
     p.add_argument(
-        "--out",
+        "--estimates",
         default=None,
         metavar="PATH.mcap",
-        help="the replayed estimates (default: RUN.estimates.mcap beside the recording)",
+        help="write the replayed estimates here (default: RUN.estimates.mcap beside the recording)",
     )
     p.add_argument(
         "--scenario",
         default=None,
-        help="the arena's scenario, for its tag map (default: the run's; brick_layering for a "
-        "foreign bag)",
+        metavar="SCENARIO",
+        help="the arena's scenario, for its tag map, given the same as SCENARIO elsewhere (a "
+        "name, a folder or its scenario.yaml; default: the run's; brick_layering for a foreign "
+        "bag)",
     )
     p.add_argument("--layout", default=None, help="the scenario's layout (default: the run's)")
     p.add_argument(
@@ -89,6 +93,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="topic map variants, e.g. kobuki, realsense_nested",
     )
     add_force(p)
+    add_quiet(p)
     p.set_defaults(func=replay_command)
 
 
@@ -98,8 +103,8 @@ def replay_command(args: argparse.Namespace) -> int:
     from pgswarm.telemetry.replay import default_output, replay_bag, replay_twin, twin_recording
 
     out = check_output(
-        args.out if args.out is not None else default_output(args.recording),
-        "--out",
+        args.estimates if args.estimates is not None else default_output(args.recording),
+        "--estimates",
         (".mcap",),
         bool(args.force),
     )
@@ -113,6 +118,7 @@ def replay_command(args: argparse.Namespace) -> int:
             raise ConfigError(
                 f"expected X,Y,YAW (three numbers), got {args.initial_pose!r}", key="--initial-pose"
             )
+    out.parent.mkdir(parents=True, exist_ok=True)  # check_output: missing folders are made
     if twin_recording(args.recording):
         rep = replay_twin(args.recording, out, scenario=args.scenario, layout=args.layout)
         with quiet_stdout_on_broken_pipe():

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from pgswarm.commands._common import (
     HelpFormatter,
+    add_quiet,
     exit_epilog,
     quiet_stdout_on_broken_pipe,
 )
@@ -58,6 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=HelpFormatter,
     )
     p.add_argument("folder", metavar="DIR", help="a sweep folder, or a folder of sweep folders")
+    add_quiet(p)
     p.set_defaults(func=report_command)
 
 

@@ -36,7 +36,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from pgswarm.commands._common import HelpFormatter, add_quiet, add_scenario, check_seed
+from pgswarm.commands._common import (
+    HelpFormatter,
+    add_quiet,
+    add_scenario,
+    check_seed,
+    exit_epilog,
+)
 
 __all__ = ["register", "serve"]
 
@@ -51,59 +57,99 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "twin",
         help="serve the MuJoCo twin as ROS 2 LoCoBots over DDS (twin serve)",
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
     sub = p.add_subparsers(dest="twin_command", metavar="ACTION", required=True)
     s = sub.add_parser(
         "serve",
         help="run the twin and expose every robot as a ROS 2 LoCoBot (locobot1..N)",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        epilog=exit_epilog(),
         formatter_class=HelpFormatter,
     )
     add_scenario(s, optional="brick_layering", alias=True)
-    s.add_argument("--agents", type=int, default=2, help="robots served (locobot1..N)")
-    s.add_argument("--layout", default=None, help="scenario layout (default: the scenario's)")
-    s.add_argument("--bricks-per-area", type=int, default=None, metavar="K")
+    s.add_argument("--agents", type=int, default=2, metavar="N", help="robots served (locobot1..N)")
+    s.add_argument(
+        "--layout", default=None, metavar="NAME", help="scenario layout (default: the scenario's)"
+    )
+    s.add_argument(
+        "--bricks-per-area",
+        type=int,
+        default=None,
+        metavar="K",
+        help="bricks per area (default: the scenario's)",
+    )
     s.add_argument("--seed", type=int, default=0, help="the run seed (placement as `pgswarm run`)")
     s.add_argument(
-        "--domain", type=int, default=None, help="DDS domain (default: ROS_DOMAIN_ID or 0)"
+        "--domain",
+        type=int,
+        default=None,
+        metavar="ID",
+        help="DDS domain (default: ROS_DOMAIN_ID or 0)",
     )
     s.add_argument(
         "--dds-config",
         default=None,
+        metavar="PATH",
         help="Cyclone DDS XML file (default: loopback, hardware/dds/cyclonedds_loopback.xml)",
     )
     s.add_argument(
         "--rate",
         default="lockstep",
+        metavar="lockstep|X",
         help="'lockstep' (step when every agent handled the last /clock) or a real-time factor",
     )
     s.add_argument(
-        "--camera-rate", type=float, default=5.0, help="camera frames per sim second (0: none)"
+        "--camera-rate",
+        type=float,
+        default=5.0,
+        metavar="HZ",
+        help="camera frames per sim second (0: none)",
     )
-    s.add_argument("--camera-size", default="320x240", help="camera image WIDTHxHEIGHT [px]")
-    s.add_argument("--duration", type=float, default=None, help="stop after this many sim seconds")
+    s.add_argument("--camera-size", default="320x240", metavar="WxH", help="camera image size [px]")
+    s.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after this many sim seconds (default: no limit)",
+    )
     s.add_argument(
         "--wait-agents",
         type=int,
         default=None,
+        metavar="N",
         help="lockstep: agents to wait for before t=0 (default: --agents)",
     )
-    s.add_argument("--startup-timeout", type=float, default=120.0, help="[s] wall")
+    s.add_argument(
+        "--startup-timeout",
+        type=float,
+        default=120.0,
+        metavar="S",
+        help="lockstep: stop when fewer than --wait-agents reported t=0 after [s wall]",
+    )
     s.add_argument(
         "--tick-timeout",
         type=float,
         default=5.0,
-        help="lockstep: drop a silent agent after [s] wall",
+        metavar="S",
+        help="lockstep: drop a silent agent after [s wall]",
     )
     s.add_argument(
         "--cmd-timeout",
         type=float,
         default=0.5,
+        metavar="S",
         help="real-time: stop a base with no cmd_vel for [s]",
     )
     s.add_argument("--exit-when-done", action="store_true", help="stop once every agent is done")
     s.add_argument(
-        "--linger", type=float, default=1.0, help="sim seconds served after all are done"
+        "--linger",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="sim seconds served after all are done",
     )
     s.add_argument("--no-oracle", action="store_true", help="do not publish /pgswarm/oracle")
     s.add_argument(
@@ -111,7 +157,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="lockstep: leave a dropped agent's robot standing (default: take it out of the run)",
     )
-    s.add_argument("--result", default=None, help="write a JSON summary here")
+    s.add_argument("--result", default=None, metavar="PATH", help="write a JSON summary here")
     add_quiet(s)
     s.set_defaults(func=_cmd_serve)
 

@@ -86,3 +86,22 @@ def test_a_tag_too_large_for_the_paper_is_refused():
         tag_pages([(0, 0.3)], dpi=100, paper="a4")
     pages = tag_pages([(5, 0.05)], dpi=100, paper="letter")
     assert pages[0][0] == 5 and pages[0][2] == pytest.approx(50.0, abs=0.3)
+
+
+def test_out_is_a_folder_checked_before_any_page_is_drawn(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import pgswarm.commands.arena as arena
+
+    def no_pages(*args: object, **kwargs: object) -> None:
+        raise AssertionError("pages drawn before --out was checked")
+
+    monkeypatch.setattr(arena, "tag_pages", no_pages)
+    assert main(["arena", "print-tags", "--out", str(tmp_path / "tags.pdf")]) == 1
+    assert "--out: expected a folder, not a file name" in capsys.readouterr().err
+    assert not (tmp_path / "tags.pdf").exists()
+    (tmp_path / "tag36h11_002.png").write_bytes(b"earlier")
+    assert main(["arena", "print-tags", "--format", "png", "--out", str(tmp_path)]) == 1
+    assert "file exists; pass --force" in capsys.readouterr().err
+    assert (tmp_path / "tag36h11_002.png").read_bytes() == b"earlier"
+    assert not (tmp_path / "tag36h11_000.png").exists()

@@ -55,6 +55,9 @@ def test_record_inspect_and_replay_a_twin_run(
     assert main(["replay", str(rec)]) == 1  # the estimates file exists: --force to replace
     assert "--force" in capsys.readouterr().err
     assert main(["replay", str(rec), "--force"]) == 0
+    again = tmp_path / "elsewhere" / "again.mcap"
+    assert main(["replay", str(rec), "--estimates", str(again), "--quiet"]) == 0
+    assert f"replayed: {again}" in capsys.readouterr().out and again.is_file()
 
 
 def test_bad_initial_pose_is_a_named_error(
@@ -68,7 +71,31 @@ def test_bad_initial_pose_is_a_named_error(
     assert "--initial-pose" in capsys.readouterr().err
     assert main(["replay", str(path)]) == 1  # no robot in it
     assert "no robot in the bag" in capsys.readouterr().err
+
+
+def test_the_mismatch_exit_code_is_a_named_distinct_code_in_the_help(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     from pgswarm import exit_codes
 
-    codes = [v for k, v in vars(exit_codes).items() if k.startswith("EXIT_") and isinstance(v, int)]
-    assert EXIT_MISMATCH not in codes and len(codes) >= 8
+    named = {
+        k: v for k, v in vars(exit_codes).items() if k.startswith("EXIT_") and isinstance(v, int)
+    }
+    assert named["EXIT_REPLAY_MISMATCH"] == EXIT_MISMATCH == 8
+    assert sorted(named.values()) == sorted(set(named.values()))  # one meaning per code
+    assert exit_codes.EXIT_CODES[EXIT_MISMATCH].startswith("replay:")
+    with pytest.raises(SystemExit):
+        main(["replay", "--help"])
+    out = capsys.readouterr().out
+    assert f"{EXIT_MISMATCH:<4} {exit_codes.EXIT_CODES[EXIT_MISMATCH]}" in out
+    assert "--estimates PATH.mcap" in out and "--out" not in out
+
+
+def test_estimates_must_be_an_mcap_file_checked_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    missing = tmp_path / "nothing_here.mcap"  # never read: the output is checked first
+    assert main(["replay", str(missing), "--estimates", str(tmp_path / "e.json")]) == 1
+    assert "--estimates: unknown extension '.json'" in capsys.readouterr().err
+    assert main(["replay", str(missing), "--estimates", str(tmp_path)]) == 1
+    assert "--estimates: is a folder" in capsys.readouterr().err
