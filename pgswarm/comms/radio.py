@@ -6,8 +6,9 @@ with the positions of that tick: a message sent at tick ``t`` by an agent at ``p
 other port within ``range_m`` of ``p`` (positions of tick ``t``), each copy independently lost
 with probability ``loss``, and becomes receivable from tick ``t + 1 + delay_ticks`` on (the
 receiver's next tick when ``delay_ticks`` is 0). A message in flight to a port that is removed is
-dropped. Neighbour search is one vectorised (senders x ports) distance computation. Seeded: the
-same sends, positions and seed give the same deliveries.
+dropped. Neighbour search is one vectorised (senders x ports) distance computation, or for a
+few ports without loss or delay a plain-Python loop with the same arithmetic (numpy's per-call
+cost dominates there). Seeded: the same sends, positions and seed give the same deliveries.
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ import numpy as np
 from pgswarm.errors import ConfigError
 
 __all__ = ["Radio", "RadioPort"]
+
+_SMALL = 12
+"""Up to this many ports on the air, :meth:`Radio.deliver` runs in plain Python."""
 
 
 class RadioPort:
@@ -107,7 +111,9 @@ class Radio:
             for p in self._ports.values():
                 if p.agent_id not in positions:
                     p._outbox.clear()
-        if senders:
+        if senders and len(ports) <= _SMALL and self.loss == 0.0 and self.delay_ticks == 0:
+            self._deliver_small(ports, senders, positions)
+        elif senders:
             xy = np.array([positions[p.agent_id] for p in ports], dtype=float).reshape(-1, 2)
             src = xy[senders]
             dx = src[:, None, 0] - xy[None, :, 0]
@@ -138,7 +144,10 @@ class Radio:
                     # One message per sender (an agent's one broadcast a tick): per receiver,
                     # its senders' messages in sender order, as the loop below delivers them.
                     msgs = [box[0] for box in outboxes]
-                    got, heard = np.nonzero(near.T)  # receiver-major, senders ascending
+                    # receiver-major, senders ascending; when every port sends, near is
+                    # symmetric (exactly: the squared offsets are the same both ways), so
+                    # its own (contiguous) nonzero gives the same pairs.
+                    got, heard = np.nonzero(near if len(senders) == len(ports) else near.T)
                     per = np.bincount(got, minlength=len(ports)).tolist()
                     order = heard.tolist()
                     k = 0
@@ -173,3 +182,31 @@ class Radio:
                     if not target.removed:
                         target._inbox.append(msg)
                         self.sent += 1
+
+    def _deliver_small(
+        self,
+        ports: list[RadioPort],
+        senders: list[int],
+        positions: Mapping[str, tuple[float, float]],
+    ) -> None:
+        """:meth:`deliver` without loss or delay for a few ports, in plain Python (numpy's
+        per-call cost dominates there): per receiver in port order, the messages of the
+        senders within range in sender order, oldest first; the same squared-distance test
+        as the vectorised path, so the same deliveries."""
+        r2 = self.range_m * self.range_m
+        xy = [positions[p.agent_id] for p in ports]
+        boxes = [(i, xy[i][0], xy[i][1], ports[i]._outbox) for i in senders]
+        n = 0
+        for c, port in enumerate(ports):
+            x, y = xy[c]
+            inbox = port._inbox
+            for i, sx, sy, box in boxes:
+                if i != c:
+                    dx = sx - x
+                    dy = sy - y
+                    if dx * dx + dy * dy <= r2:
+                        inbox.extend(box)
+                        n += len(box)
+        self.sent += n
+        for i in senders:
+            ports[i]._outbox = []

@@ -131,6 +131,10 @@ class Agent:
         self._dirty_sensor = False
         self._dirty_keys: set[str] = set()
         self._complete_cache: dict[str, bool] = {}
+        self._count_cache: dict[str, int] = {}
+        self._count_version = -1
+        self._count_record: EpochRecord | None = None
+        self._count_records = -1
         self._ready: GroundAction | None = None  # quiet-tick fast path (see tick)
         self._goal_state: frozenset[Atom] | None = None
         self._goal = False
@@ -159,6 +163,30 @@ class Agent:
         """Tokens of ``action`` that the current epoch counts (its own + inherited: successes
         minus removals), raised to the largest observation of it (see :meth:`_observe`); a
         removal in a later epoch of the chain lowers an earlier epoch's floor too."""
+        tokens = self.tokens
+        rec = self.record
+        cache = self._count_cache
+        if (
+            self._count_version != tokens.version
+            or self._count_record is not rec
+            or self._count_records != len(self._records)
+        ):
+            # Counts read only the token set, the current epoch and the records of its chain:
+            # cached until one of them changes (a predicate or criterion reads the same count
+            # many times per evaluation).
+            cache.clear()
+            self._count_version = tokens.version
+            self._count_record = rec
+            self._count_records = len(self._records)
+        else:
+            got = cache.get(action)
+            if got is not None:
+                return got
+        got = cache[action] = self._count(action)
+        return got
+
+    def _count(self, action: str) -> int:
+        """:meth:`count` without its cache."""
         rec = self.record
         tokens = self.tokens
         n = tokens.count(rec.id, action)

@@ -32,6 +32,7 @@ Everything random draws from one numpy Generator seeded at construction, in robo
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -53,7 +54,37 @@ _FLOOR, _SLOT, _HELD = 0, 1, 2
 _WANDER_PATIENCE = 150  # ticks before a wander waypoint is given up
 _STUCK_TICKS = 15  # ticks of little progress before a detour
 _DETOUR_TICKS = 20  # length of a detour [ticks]
+_COLUMN_WIDTH = 0.5  # width of the brick columns that sightings scan [m]
 _DETOUR_COS, _DETOUR_SIN = math.cos(math.radians(70)), math.sin(math.radians(70))
+
+
+def _view_box(
+    x: float, y: float, ch: float, sh: float, range_m: float, fov: float
+) -> tuple[float, float, float, float]:
+    """Axis-aligned box (x0, y0, x1, y1) [m] around the camera's view from (x, y) [m] facing
+    the unit direction (ch, sh): the sector of radius ``range_m`` [m] and angle ``fov`` [rad]
+    (the whole disc for fov >= pi), grown by a margin of 1e-6 m, far more than the rounding
+    of this box or of the exact per-brick tests, so no brick those accept lies outside."""
+    margin = 1e-6
+    r = range_m
+    if fov >= math.pi:
+        return x - r - margin, y - r - margin, x + r + margin, y + r + margin
+    c, s = math.cos(fov / 2), math.sin(fov / 2)
+    # The sector's corners: the apex and the ends of its arc (the direction turned by -+fov/2).
+    ax, ay = x + r * (ch * c + sh * s), y + r * (sh * c - ch * s)
+    bx, by = x + r * (ch * c - sh * s), y + r * (sh * c + ch * s)
+    x0, x1 = min(x, ax, bx), max(x, ax, bx)
+    y0, y1 = min(y, ay, by), max(y, ay, by)
+    # The arc reaches its extreme along an axis where that axis' direction is in the sector.
+    if ch >= c:
+        x1 = x + r
+    if -ch >= c:
+        x0 = x - r
+    if sh >= c:
+        y1 = y + r
+    if -sh >= c:
+        y0 = y - r
+    return x0 - margin, y0 - margin, x1 + margin, y1 + margin
 
 
 class WorldError(PgswarmError):
@@ -179,11 +210,17 @@ class FlatWorld:
         self._visible_cache: dict[
             int, tuple[np.ndarray, np.ndarray, np.ndarray, list[int], list[str], list[str | None]]
         ] = {}
-        self._vis_tables: dict[
-            int, tuple[list[int], list[int], list[float], list[float], list[float]]
+        self._vis_columns: dict[
+            int,
+            tuple[list[list[float]], list[list[float]], list[list[int]]],
         ] = {}
+        # Brick columns for sightings: every x a brick can have (it lies in the arena or is
+        # clipped to it), with a column of margin on each side.
+        self._col_base = math.floor(-half[0] / _COLUMN_WIDTH) - 1
+        self._n_cols = math.floor(half[0] / _COLUMN_WIDTH) - self._col_base + 2
         # Robots.
         self._a = _Agents()
+        self._pair_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._rows: dict[str, int] = {}
         self._alive_rows = np.zeros(0, np.int64)
         self._pos_list: list[list[float]] = []
@@ -398,97 +435,120 @@ class FlatWorld:
         rows = self._alive_rows
         n = rows.size
         self.tick += 1
-        for r in list(self._acting):
-            if not self._act_touched[r]:
-                self._cancel_action(r)
-            self._act_touched[r] = False
+        if self._acting:
+            for r in list(self._acting):
+                if not self._act_touched[r]:
+                    self._cancel_action(r)
+                self._act_touched[r] = False
         if n == 0:
             return
-        p = a.pos[rows]
-        mode = a.mode[rows]
+        # With every row alive (no robot removed yet) rows is 0..n-1: whole arrays (views)
+        # instead of gathers and scatters, with the same values.
+        sel: slice | np.ndarray = slice(None) if n == len(a.ids) else rows
+        p = a.pos[sel]
+        mode = a.mode[sel]
         # Wander waypoints: new ones where missing, reached, stale or in another region.
         wandering = mode == _WANDER
         if wandering.any():
             w = rows[wandering]
-            a.wp_age[w] += 1
-            reached = (
-                np.sum((a.waypoint[w] - a.pos[w]) ** 2, axis=1) < self.config.waypoint_tolerance**2
-            )
-            renew = (a.wp_region[w] != a.region[w]) | reached | (a.wp_age[w] > _WANDER_PATIENCE)
+            age = a.wp_age[w] + 1
+            a.wp_age[w] = age
+            off = a.waypoint[w] - p[wandering]
+            ox, oy = off[:, 0], off[:, 1]
+            reached = ox * ox + oy * oy < self.config.waypoint_tolerance**2
+            region = a.region[w]
+            renew = (a.wp_region[w] != region) | reached | (age > _WANDER_PATIENCE)
             if renew.any():
                 wr = w[renew]
-                box = self._boxes[a.region[wr]]
+                reg = region[renew]
+                box = self._boxes[reg]
                 u = self.rng.random((wr.size, 2))
                 a.waypoint[wr] = box[:, :2] + u * (box[:, 2:] - box[:, :2])
-                a.wp_region[wr] = a.region[wr]
+                a.wp_region[wr] = reg
                 a.wp_age[wr] = 0
-        target = np.where(wandering[:, None], a.waypoint[rows], a.goal[rows])
+            target = np.where(wandering[:, None], a.waypoint[sel], a.goal[sel])
+        else:
+            target = a.goal[sel]
         v = target - p
-        dist = np.hypot(v[:, 0], v[:, 1])
+        vx, vy = v[:, 0], v[:, 1]
+        dist = np.hypot(vx, vy)
         moving = mode != _HALT
-        speed = np.where(moving, np.minimum(cfg.max_speed, dist / cfg.dt), 0.0)
+        speed = np.minimum(cfg.max_speed, dist / cfg.dt)
+        speed[~moving] = 0.0
         v *= (speed / np.maximum(dist, 1e-12))[:, None]
-        # Neighbour pairs (i < j) within the avoidance range, and at least every pair that could
-        # touch after this tick's moves (each robot moves at most max_speed * dt).
+        # Neighbour pairs (i < j, row-major) within the avoidance range, and at least every
+        # pair that could touch after this tick's moves (each robot moves at most max_speed *
+        # dt).
         contact = 2 * cfg.radius
         if n > 1:
-            dx = p[:, None, 0] - p[None, :, 0]
-            dy = p[:, None, 1] - p[None, :, 1]
+            iu, ju = self._pairs(n)
+            px, py = p[:, 0], p[:, 1]
+            dx = px[iu] - px[ju]
+            dy = py[iu] - py[ju]
             cutoff = contact + max(cfg.avoid_range, 2 * cfg.max_speed * cfg.dt) + 1e-6
             near = dx * dx + dy * dy < cutoff * cutoff
-            pi_, pj_ = np.nonzero(near)
-            keep = pi_ < pj_
-            pi_, pj_ = pi_[keep], pj_[keep]
+            pi_, pj_ = iu[near], ju[near]
         else:
             pi_ = pj_ = np.zeros(0, np.int64)
         if pi_.size:
             # Local avoidance: push apart, plus a sideways share (rotate -90 deg) so that
             # head-on pairs pass right-to-right.
-            ex = p[pi_, 0] - p[pj_, 0]
-            ey = p[pi_, 1] - p[pj_, 1]
+            ex = dx[near]
+            ey = dy[near]
             d = np.maximum(np.hypot(ex, ey), 1e-9)
             wgt = np.clip((contact + cfg.avoid_range - d) / cfg.avoid_range, 0.0, 1.0) / d
             fx = wgt * (ex + 0.5 * ey)
             fy = wgt * (ey - 0.5 * ex)
             gain = cfg.max_speed * moving
-            v[:, 0] += gain * (np.bincount(pi_, fx, n) - np.bincount(pj_, fx, n))
-            v[:, 1] += gain * (np.bincount(pi_, fy, n) - np.bincount(pj_, fy, n))
+            vx += gain * (np.bincount(pi_, fx, n) - np.bincount(pj_, fx, n))
+            vy += gain * (np.bincount(pi_, fy, n) - np.bincount(pj_, fy, n))
         # A robot that has not made progress for a while detours sideways for a few ticks.
-        detour = a.detour[rows]
+        detour = a.detour[sel]
         dsel = detour != 0
         if dsel.any():
             c, sn = _DETOUR_COS, _DETOUR_SIN * np.sign(detour[dsel])
-            vx, vy = v[dsel, 0], v[dsel, 1]
-            v[dsel, 0] = c * vx - sn * vy
-            v[dsel, 1] = sn * vx + c * vy
-            a.detour[rows] = detour - np.sign(detour)
-        vs = np.hypot(v[:, 0], v[:, 1])
+            dvx, dvy = vx[dsel], vy[dsel]
+            vx[dsel] = c * dvx - sn * dvy
+            vy[dsel] = sn * dvx + c * dvy
+            a.detour[sel] = detour - np.sign(detour)
+        vs = np.hypot(vx, vy)
         v *= (np.minimum(vs, cfg.max_speed) / np.maximum(vs, 1e-12))[:, None]
-        new = np.clip(p + v * cfg.dt, self._lo, self._hi)
+        new = np.minimum(np.maximum(p + v * cfg.dt, self._lo), self._hi)
         if pi_.size:
             new = self._separate(p, new, pi_, pj_)
-        moved = np.hypot(new[:, 0] - p[:, 0], new[:, 1] - p[:, 1])
-        stuck = np.where(
-            moving & (moved < cfg.stuck_fraction * speed * cfg.dt), a.stuck[rows] + 1, 0
-        )
-        start = (stuck > _STUCK_TICKS) & (a.detour[rows] == 0)
+        mx = new[:, 0] - p[:, 0]
+        my = new[:, 1] - p[:, 1]
+        moved = np.hypot(mx, my)
+        stuck = a.stuck[sel] + 1
+        stuck[~(moving & (moved < cfg.stuck_fraction * speed * cfg.dt))] = 0
+        start = stuck > _STUCK_TICKS
         if start.any():
-            sign = np.where(self.rng.random(int(start.sum())) < 0.5, -1, 1)
-            a.detour[rows[start]] = sign * _DETOUR_TICKS
-            stuck[start] = 0
-        a.stuck[rows] = stuck
+            start &= a.detour[sel] == 0
+            if start.any():
+                sign = np.where(self.rng.random(int(start.sum())) < 0.5, -1, 1)
+                a.detour[rows[start]] = sign * _DETOUR_TICKS
+                stuck[start] = 0
+        a.stuck[sel] = stuck
         # Heading follows the direction of travel, turning at most max_turn_rate.
-        h = a.heading[rows]
-        want = np.arctan2(new[:, 1] - p[:, 1], new[:, 0] - p[:, 0])
+        h = a.heading[sel]
+        want = np.arctan2(my, mx)
         err = wrap(want - h)
         max_turn = cfg.max_turn_rate * cfg.dt
-        h = h + np.where(moved > 1e-6, np.clip(err, -max_turn, max_turn), 0.0)
-        a.pos[rows] = new
-        a.heading[rows] = wrap(h)
-        a.mode[rows] = _HALT
-        self._vis_tables.clear()
+        turn = np.minimum(np.maximum(err, -max_turn), max_turn)
+        turn[moved <= 1e-6] = 0.0
+        a.pos[sel] = new
+        a.heading[sel] = wrap(h + turn)
+        a.mode[sel] = _HALT
         self._pos_list = a.pos.tolist()
         self._heading_list = a.heading.tolist()
+
+    def _pairs(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """Every pair (i, j) of 0..n-1 with i < j, row-major: (k,), (k,) int64 (cached per n)."""
+        got = self._pair_cache.get(n)
+        if got is None:
+            iu, ju = np.triu_indices(n, 1)
+            got = self._pair_cache[n] = (iu.astype(np.int64), ju.astype(np.int64))
+        return got
 
     def _separate(
         self, old: np.ndarray, new: np.ndarray, pi_: np.ndarray, pj_: np.ndarray
@@ -549,7 +609,6 @@ class FlatWorld:
         return self._rows[agent_id]
 
     def _reindex(self) -> None:
-        self._vis_tables.clear()
         self._alive_rows = np.asarray(sorted(self._rows.values()), np.int64)
         self._pos_list = self._a.pos.tolist()
         self._heading_list = self._a.heading.tolist()
@@ -608,7 +667,7 @@ class FlatWorld:
     def _bricks_moved(self) -> None:
         """Forget what was derived from brick positions and states."""
         self._visible_cache.clear()
-        self._vis_tables.clear()
+        self._vis_columns.clear()
 
     def _candidates(
         self, colour: int
@@ -638,54 +697,69 @@ class FlatWorld:
         return cached
 
     def _visible(self, row: int, colour: str | None) -> list[Sighting]:
+        """Bricks of ``colour`` (None: all) in robot ``row``'s view, nearest first (ties: lower
+        brick index): within ``sense_range`` of its centre and ``fov`` of its heading.
+
+        Scans only the bricks inside the box around the camera's view (:func:`_view_box`):
+        the columns of :meth:`_columns` it overlaps, in each the bricks within its y-extent
+        (two bisections). The tests per brick (offset, squared distance, field of view) are
+        the same arithmetic as a check of every brick, so the result is the same."""
         ci = -1 if colour is None else BRICK_COLORS.index(colour)
-        table = self._vis_tables.get(ci)
-        if table is None:
-            table = self._vis_tables[ci] = self._near_table(ci)
-        starts, ks, dxs, dys, d2s = table
-        lo, hi = starts[row], starts[row + 1]
-        if lo == hi:
-            return []
-        _, _, _, handles, names, where = self._candidates(ci)
+        cols = self._vis_columns.get(ci)
+        if cols is None:
+            cols = self._vis_columns[ci] = self._columns(ci)
         x, y = self._pos_list[row]
+        cfg = self.config
+        r2 = cfg.sense_range**2
         h = self._heading_list[row]
         ch, sh = math.cos(h), math.sin(h)
-        cos_half = math.cos(self.config.fov / 2)
-        out = []
-        for j in range(lo, hi):
-            dxk, dyk = dxs[j], dys[j]
-            dist = math.sqrt(d2s[j])
-            if dxk * ch + dyk * sh >= cos_half * dist:
-                k = ks[j]
-                out.append(Sighting(handles[k], names[k], x + dxk, y + dyk, dist, where[k]))
-        out.sort(key=lambda s: (s.distance, s.handle))
-        return out
+        cos_half = math.cos(cfg.fov / 2)
+        x0, y0, x1, y1 = _view_box(x, y, ch, sh, cfg.sense_range, cfg.fov)
+        col_ys, col_xs, col_ks = cols
+        c0 = max(math.floor(x0 / _COLUMN_WIDTH) - self._col_base, 0)
+        c1 = min(math.floor(x1 / _COLUMN_WIDTH) - self._col_base, len(col_ys) - 1)
+        found = []
+        for c in range(c0, c1 + 1):
+            ys = col_ys[c]
+            if not ys:
+                continue
+            lo, hi = bisect_left(ys, y0), bisect_right(ys, y1)
+            if lo == hi:
+                continue
+            for bx, by, k in zip(col_xs[c][lo:hi], ys[lo:hi], col_ks[c][lo:hi], strict=True):
+                dxk = bx - x
+                dyk = by - y
+                d2 = dxk * dxk + dyk * dyk
+                if d2 <= r2:
+                    dist = math.sqrt(d2)
+                    if dxk * ch + dyk * sh >= cos_half * dist:
+                        found.append((dist, k, x + dxk, y + dyk))
+        if not found:
+            return []
+        found.sort()  # (distance, candidate): candidates are in brick order, each once
+        _, _, _, handles, names, where = self._candidates(ci)
+        new = tuple.__new__  # Sighting(...) without its Python-level __new__: same tuples
+        return [
+            new(Sighting, (handles[k], names[k], sx, sy, d, where[k], True))
+            for d, k, sx, sy in found
+        ]
 
-    def _near_table(
-        self, ci: int
-    ) -> tuple[list[int], list[int], list[float], list[float], list[float]]:
-        """Every robot row's candidate bricks of colour ``ci`` (-1: all) within the camera's
-        range, computed once per colour and tick for every robot that may look: (starts,
-        k, dx, dy, d2) with robot row r's entries at [starts[r], starts[r + 1]), k the index
-        into :meth:`_candidates`, dx, dy the offsets brick - robot [m] and d2 their squared
-        length [m^2], in candidate order."""
-        idx, bx, by, *_ = self._candidates(ci)
-        pos = self._a.pos
-        rows = len(pos)
-        if idx.size == 0 or rows == 0:
-            return [0] * (rows + 1), [], [], [], []
-        tdx = bx[None, :] - pos[:, 0:1]
-        tdy = by[None, :] - pos[:, 1:2]
-        td2 = tdx * tdx + tdy * tdy
-        r, k = np.nonzero(td2 <= self.config.sense_range**2)  # row-major: grouped by row
-        starts = np.zeros(rows + 1, np.int64)
-        np.cumsum(np.bincount(r, minlength=rows), out=starts[1:])
+    def _columns(self, ci: int) -> tuple[list[list[float]], list[list[float]], list[list[int]]]:
+        """The candidate bricks of colour ``ci`` (-1: all) in columns ``_COLUMN_WIDTH`` [m]
+        wide (column c spans x in [(c + _col_base) w, (c + _col_base + 1) w); a brick outside
+        the columns goes to the nearest), each sorted by y: per column the y [m], the x [m]
+        and the index into :meth:`_candidates` of its bricks. Rebuilt when bricks move."""
+        _, bx, by, *_ = self._candidates(ci)
+        n_cols = self._n_cols
+        col = np.clip(np.floor(bx / _COLUMN_WIDTH).astype(np.int64) - self._col_base, 0, n_cols - 1)
+        order = np.lexsort((np.arange(len(bx)), by, col))  # by column, then y, then index
+        ends = np.searchsorted(col[order], np.arange(1, n_cols + 1)).tolist()
+        ys, xs, ks = by[order].tolist(), bx[order].tolist(), order.tolist()
+        starts = [0, *ends[:-1]]
         return (
-            starts.tolist(),
-            k.tolist(),
-            tdx[r, k].tolist(),
-            tdy[r, k].tolist(),
-            td2[r, k].tolist(),
+            [ys[i:j] for i, j in zip(starts, ends, strict=True)],
+            [xs[i:j] for i, j in zip(starts, ends, strict=True)],
+            [ks[i:j] for i, j in zip(starts, ends, strict=True)],
         )
 
     def _in_reach(self, row: int, x: float, y: float) -> bool:

@@ -142,3 +142,37 @@ def test_each_inbox_gets_its_neighbours_messages_in_port_order(extra: bool) -> N
         assert p.receive() == want
         total += len(want)
     assert radio.sent == total > 0
+
+
+@pytest.mark.parametrize("n", [3, 12, 13, 40])
+def test_plain_python_and_vectorised_delivery_agree(
+    n: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Few ports go through the plain-Python path, many through numpy: both give every inbox
+    the same messages in the same order and count the same copies, over several ticks with
+    every port sending or some silent, a port sending twice and a port off the air."""
+    import random
+
+    import pgswarm.comms.radio as radio_mod
+
+    def run(small: int) -> tuple[list[list[list[str]]], int]:
+        monkeypatch.setattr(radio_mod, "_SMALL", small)
+        rng = random.Random(n)
+        radio = Radio(range_m=1.2)
+        ids = [f"a{i}" for i in range(n)]
+        ports = [radio.port(a) for a in ids]
+        got = []
+        for tick in range(6):
+            pos = {a: (rng.uniform(0, 3), rng.uniform(0, 2)) for a in ids[1:]}  # a0: off air
+            for i, p in enumerate(ports):
+                if tick == 0 or (i + tick) % 4 != 3:  # at tick 0 every port sends
+                    p.send(f"{i}@{tick}")
+                if i == 2 and tick % 2:
+                    p.send(f"{i}@{tick}+")
+            radio.deliver(pos, now=tick)
+            got.append([p.receive() for p in ports])
+        return got, radio.sent
+
+    python, vectorised = run(10**6), run(0)
+    assert python == vectorised
+    assert python[1] > 0

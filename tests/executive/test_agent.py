@@ -300,3 +300,28 @@ def test_a_deeper_branch_without_the_report_is_left_for_the_sensed_one(toy):
     assert all(a.record.sensed_at >= sensed.sensed_at for a in swarm.agents.values())
     swarm.run_until(swarm.all_done, 2000)
     assert swarm.world.areas[("area1", "red")] == 4
+
+
+def test_cached_counts_follow_every_token_and_epoch_change(toy):
+    """Agent.count is cached until the token set, the epoch or the known records change: at
+    every tick of a run with replans, adoptions, removals of agents and a lossy radio, every
+    agent's cached count of every action equals the uncached one."""
+    swarm = toy("brick_layering", 5, k=3, radio=Radio(range_m=10.0, loss=0.2, seed=3))
+    ids = list(swarm.agents)
+    keys = sorted({k for gp in swarm.agents[ids[0]]._preds for k in gp.value.counts})
+    assert keys
+    compared = nonzero = 0
+    for tick in range(400):
+        swarm.step()
+        if tick == 60:
+            swarm.remove(ids[1])
+        for agent in swarm.agents.values():
+            for key in keys:
+                cached = agent.count(key)
+                assert cached == agent._count(key)
+                assert agent.count(key) == cached  # a cache hit gives it again
+                compared += 1
+                nonzero += cached != 0
+        if swarm.all_done():
+            break
+    assert compared > 100 and nonzero > 0

@@ -270,3 +270,79 @@ def test_visible_bricks_match_a_per_brick_reference_as_the_world_changes() -> No
             world.add_robot()
         world.step()
     assert checked > 100
+
+
+@pytest.mark.parametrize("fov_deg", [30.0, 90.0, 179.0, 180.0, 270.0])
+def test_visible_bricks_equal_a_check_of_every_brick_at_any_heading(fov_deg: float) -> None:
+    """The column scan inside the view's box misses no brick the exact tests accept and adds
+    none, at headings all round (the axis directions and the sector edges on an axis
+    included), for narrow and wide cameras, with bricks on the floor, in slots and outside
+    the arena; the sightings are whole Sighting tuples (colour, area, seated) as well."""
+    from pgswarm.core.skills import Sighting
+
+    layout = load_scenario("brick_layering").layout("large")
+    cfg = FlatConfig(fov=math.radians(fov_deg))
+    world = FlatWorld(layout, seed=2, config=cfg, robots=6)
+    rng = np.random.default_rng(4)
+    for b in range(0, 40, 3):
+        world.set_brick(b, *rng.uniform(-6.0, 6.0, 2))  # some beyond the walls
+    skills = world.robot(world.robot_ids[0])
+    half = math.radians(fov_deg) / 2
+    headings = [k * math.pi / 4 for k in range(-4, 4)] + [half, -half, math.pi / 2 - half]
+    headings += list(rng.uniform(-math.pi, math.pi, 40))
+    checked = 0
+    for heading in headings:
+        x, y = rng.uniform(-4.5, 4.5), rng.uniform(-3.5, 3.9)
+        world._a.pos[world._rows[skills.agent_id]] = (x, y)
+        world._a.heading[world._rows[skills.agent_id]] = heading
+        world._reindex()
+        x, y, h = world.pose_of(skills.agent_id)
+        want = []
+        for b, (colour, bx, by, where) in enumerate(world.bricks()):
+            if where == "held":
+                continue
+            dx, dy = bx - x, by - y
+            d2 = dx * dx + dy * dy
+            if d2 <= cfg.sense_range**2:
+                d = math.sqrt(d2)
+                if dx * math.cos(h) + dy * math.sin(h) >= math.cos(cfg.fov / 2) * d:
+                    area = None if where == "floor" else where
+                    want.append(Sighting(b, colour, x + dx, y + dy, d, area))
+        want.sort(key=lambda s: (s.distance, s.handle))
+        got = skills.visible_bricks()
+        assert got == want
+        assert all(type(s) is Sighting and s.seated for s in got)
+        checked += len(got)
+    assert checked > 50
+
+
+def test_step_with_a_removed_robot_matches_the_step_without_it() -> None:
+    """Once a robot has left, the step works on the live rows (gathers and scatters) rather
+    than on whole arrays: the remaining robots move exactly as in a world where the robot
+    never was (same seed, same draws)."""
+    layout = load_scenario("brick_layering").layout("large")
+
+    def run(extra: bool) -> list[tuple[float, float, float]]:
+        world = FlatWorld(layout, seed=9)
+        spots = [(-2.0 + 0.5 * i, -1.0 + 0.3 * (i % 3)) for i in range(8)]
+        for i, xy in enumerate(spots):
+            world.add_agent(f"r{i}", xy)
+            if extra and i == 3:
+                world.add_agent("ghost", (4.0, -3.0))
+        if extra:
+            world.remove_robot("ghost")
+        world.rng = np.random.default_rng(11)  # the same draws from here on
+        for i in range(8):
+            world._a.heading[world._rows[f"r{i}"]] = 0.3 * i
+        world._reindex()
+        for tick in range(120):
+            for i in range(8):
+                robot = world.robot(f"r{i}")
+                if i % 2:
+                    robot.wander("field")
+                else:
+                    robot.drive_to(2.0 - 0.2 * i, 0.5 if tick < 60 else -2.0, tolerance=0.05)
+            world.step()
+        return [world.pose_of(f"r{i}") for i in range(8)]
+
+    assert run(extra=True) == run(extra=False)
