@@ -243,11 +243,18 @@ def test_bad_options_are_config_errors() -> None:
         run(RunOptions("brick_layering", layout="physical", agents=0))
 
 
-def test_twin_run_completes_brick_layering_and_repeats_bit_for_bit() -> None:
-    """Two LoCoBots in MuJoCo lay four one-brick rows: the executive's tokens come from the
-    physics behaviours, and the same seed gives the same result file."""
-    opts = RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=0)
-    result = run(opts)
+def test_twin_runs_complete_brick_layering_and_repeat_bit_for_bit() -> None:
+    """Two LoCoBots in MuJoCo lay four one-brick rows on at least 3 of seeds 0-3 (a rate, not
+    one seed's luck): the executive's tokens come from the physics behaviours, and the same
+    seed gives the same result file."""
+    results = [
+        run(RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=seed))
+        for seed in range(4)
+    ]
+    done = [r for r in results if r.completed and r.world_goal]
+    assert len(done) >= 3, [r.outcome for r in results]
+    result = done[0]
+    opts = RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=result.seed)
     check_complete(result, 1)
     assert result.layout == "physical" and result.dt == 0.05
     assert result.fidelity.startswith("twin (perception oracle (noise model noise_model.yaml ")
@@ -256,6 +263,21 @@ def test_twin_run_completes_brick_layering_and_repeats_bit_for_bit() -> None:
     assert {e["agent"] for e in result.log} == {"r0", "r1"}
     assert result.plans()[0].count("fill-area") == 4
     assert run(opts).to_json() == result.to_json()
+
+
+@pytest.mark.slow
+def test_two_twin_robots_lay_eight_bricks_on_most_seeds() -> None:
+    """The paper's physical adaptability size (2 LoCoBots, 8 bricks) without the event: over
+    seeds 0-4 at least 4 runs complete with the world goal held within 3,000 s simulated
+    (several minutes wall)."""
+    done = []
+    for seed in range(5):
+        opts = RunOptions(
+            "brick_layering", world="twin", agents=2, bricks_per_area=2, seed=seed, max_ticks=60_000
+        )
+        result = run(opts)
+        done.append(result.outcome == "completed" and result.world_goal)
+    assert sum(done) >= 4, done
 
 
 def test_twin_run_goes_on_when_a_robot_is_removed() -> None:

@@ -199,6 +199,8 @@ class Collect:
         but for its source area's item (taking those out is this action's job); see
         pgswarm.behaviors.base."""
         events = self.skills.events
+        if len(events) == self._events_read:
+            return []
         out = [
             (e.area, e.colour)
             for e in events[self._events_read :]
@@ -296,7 +298,11 @@ class Collect:
             )
             if takeable:
                 seen = takeable[0]
-                self._last_seen = self._clock
+                if not self._tidying:
+                    # Bricks to tidy do not hold the robot at the source: after SEEK_PATIENCE
+                    # with none to fetch it still goes to look at its row (VISIT), where it sees
+                    # the row full if it is.
+                    self._last_seen = self._clock
                 self._handle = seen.handle
                 self._target = (seen.x, seen.y)
                 self._go(Phase.APPROACH)
@@ -538,7 +544,8 @@ class Collect:
         """Whether ``b`` is a brick of the item out of place in the rows this action fills
         (``_rows_tidied``): off its row (not seated: pushed into a gap or out in front), or in
         the row behind the destination among more bricks of other colours than of the item
-        (that row is full, of another colour, by the time this one is filled). Filling a row,
+        (that row is full, of another colour, by the time this one is filled), or in that row
+        when it holds more bricks than it has slots. Filling a row,
         the robot takes such bricks and delivers them; taking one counts as taking it out of
         the row it is attributed to (a removal the executive sees), so a brick counted when
         placed and then knocked out is not counted twice."""
@@ -549,7 +556,8 @@ class Collect:
         if b.area == self.destination:
             return False
         mine = sum(1 for o in seen if o.area == b.area and o.colour == self.item)
-        return sum(1 for o in seen if o.area == b.area) - mine > mine
+        there = sum(1 for o in seen if o.area == b.area)
+        return there - mine > mine or there > len(self.skills.slots(b.area))
 
     def _still_misplaced(self) -> bool:
         """Look again at the brick to tidy from near it (the estimate is finer there): True if

@@ -98,6 +98,11 @@ class GraspConfig:
     attempts: int = 3
 
 
+RESTING_Z_MAX = BRICK_SIZE[0] / 2 + 0.006
+"""Highest centre [m] of a brick resting on the floor itself (on its side it is 15.9 mm up); a
+brick seen higher rests on another brick (or stands on its end)."""
+
+
 def on_its_side(estimate: BrickEstimate) -> bool:
     """Whether the brick lies on its side (the 31.8 mm side up: centre 15.9 mm above the floor
     instead of 9.6 mm). Such a brick is only 19.2 mm across its short way, less than the closed
@@ -329,7 +334,10 @@ class Pick(ArmSkill):
             if gap >= cfg.empty_gap and (square or attempt == cfg.attempts):
                 self.width = expected if square else gap
                 self.held_gap = gap
-                self.held_z = est.z
+                # The brick's centre above its own bottom face: as seen, for one lying on the
+                # floor (flat, or on its side); a brick seen higher rests on another one, and
+                # lies flat on it as a rule, so it is set down as a flat one.
+                self.held_z = est.z if est.z <= RESTING_Z_MAX else BRICK_SIZE[2] / 2
                 lift = np.array([grasp[0], grasp[1], cfg.lift_height])
                 try:
                     yield from self._move_line(grasp, lift, self._q(), self.check_hold)

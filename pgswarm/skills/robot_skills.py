@@ -117,7 +117,11 @@ class SkillsConfig:
     reach: float = 0.35
     sense_range: float = 1.5
     fov: float = math.radians(90.0)
-    floor_z_max: float = 0.03
+    floor_z_max: float = 0.06
+    lying_z_max: float = 0.025
+    """A brick whose centre is higher than this [m] (but below ``floor_z_max``) is not lying on
+    the floor: it rests on another brick or stands on its end. It is seen and can be picked,
+    but never counts as seated in a row (the world's sensor does not count it either)."""
     slot_tolerance: float = 0.03
     slot_footprint: tuple[float, float] = (0.035, 0.05)
     occupancy_range: float = 1.0
@@ -156,6 +160,10 @@ class SkillsConfig:
     box grown by this. Only then is it misplaced (``Sighting.seated`` False). The margin covers
     the error of a position estimate (the pose error moves every brick seen by 1-3 cm), so
     that bricks sitting well are not taken out and put back for nothing."""
+    landed_inset: float = 0.005
+    """A placed brick counts as delivered only when seen seated with the rectangle and the slot
+    boxes shrunk by this [m] (seen from the docked pose, the estimate is good to about 1 cm):
+    one that lands near an edge is not counted, and the robot that let it fall tidies it."""
     obstacle_range: float = 0.6
     """Bricks seen within this distance of the robot's centre are obstacles for the Approach of
     a pick [m]."""
@@ -398,7 +406,12 @@ class RobotSkills:
             seated = True
             if area is not None:
                 self._filled[area] = None
-                seated = self._seated(area, ob.x, ob.y)
+                # A brick this robot let fall off a row is its own to tidy, however it looks.
+                seated = (
+                    ob.handle not in self._uncounted
+                    and ob.z <= cfg.lying_z_max
+                    and self._seated(area, ob.x, ob.y, cfg.seat_margin)
+                )
             out.append(Sighting(ob.handle, ob.colour, ob.x, ob.y, dist, area, seated))
         out.sort(key=lambda s: (s.distance, s.handle))
         return out
@@ -491,7 +504,10 @@ class RobotSkills:
             if ob.z > cfg.floor_z_max or self._row_of(ob.x, ob.y) != area:
                 continue
             hit = np.hypot(slots[:, 0] - ob.x, slots[:, 1] - ob.y) <= cfg.slot_tolerance
-            if math.hypot(ob.x - x, ob.y - y) <= cfg.occupancy_range:
+            # A brick standing on its end or resting on another does not fill a slot (the
+            # world's sensor does not count it) but is in the way: the slot is unsure.
+            lying = ob.z <= cfg.lying_z_max
+            if lying and math.hypot(ob.x - x, ob.y - y) <= cfg.occupancy_range:
                 occupied |= hit
             else:
                 unsure |= hit
@@ -721,6 +737,7 @@ class RobotSkills:
                 brick=handle,
             )
         else:
+            self._uncounted.discard(handle)  # it is for whoever finds it next, as it looks
             self._note(
                 "pick_failed",
                 f"{pick.failure}: {pick.detail}",
@@ -768,19 +785,25 @@ class RobotSkills:
 
     def _bricks_in_rows(self) -> dict[int, tuple[str, bool]]:
         """The bricks seen on the floor in a row now: handle -> (the row it is attributed to,
-        see ``_row_of``; whether it is seated there, see ``_seated``)."""
+        see ``_row_of``; whether it is clearly seated there, ``landed_inset``)."""
         out = {}
         for ob in self.bricks.observe():
             if ob.z <= self.config.floor_z_max and (row := self._row_of(ob.x, ob.y)) is not None:
-                out[ob.handle] = (row, self._seated(row, ob.x, ob.y))
+                lying = ob.z <= self.config.lying_z_max
+                seated = lying and self._seated(row, ob.x, ob.y, -self.config.landed_inset)
+                out[ob.handle] = (row, seated)
         return out
 
-    def _seated(self, area: str, x: float, y: float) -> bool:
-        """Whether a brick seen centred at (x, y) [m] sits in ``area`` (``seat_margin``)."""
-        m = self.config.seat_margin
-        return self.layout.area_near(x, y, m) == area and bool(
-            np.any(self._slots_hit(area, x, y, m))
+    def _seated(self, area: str, x: float, y: float, margin: float) -> bool:
+        """Whether a brick seen centred at (x, y) [m] sits in ``area``: its centre inside the
+        area's rectangle and inside one of its slots' ``slot_footprint`` boxes, both grown by
+        ``margin`` [m] (negative: shrunk)."""
+        inside = (
+            self.layout.area_near(x, y, margin) == area
+            if margin >= 0
+            else self.layout.area_at(x, y, margin) == area
         )
+        return inside and bool(np.any(self._slots_hit(area, x, y, margin)))
 
     def _clear_of_wall(self, slot_xy: np.ndarray, heading: float) -> np.ndarray:
         """Place point for a slot: moved back along the docking heading [rad] so that a

@@ -276,6 +276,8 @@ def test_a_robot_filling_a_row_tidies_it_and_the_row_behind() -> None:
     stray = seen("white", "area3")
     assert fill4._misplaced(stray, [*greens, stray])  # among more bricks of other colours
     assert not fill4._misplaced(stray, [stray, seen("white", "area3"), greens[0]])
+    # In a row behind holding more bricks than it has slots (4), one of the item is the extra.
+    assert fill4._misplaced(stray, [stray, seen("white", "area3"), *greens])
     assert not fill4._misplaced(seen("white", "area2", seated=False), [])  # two rows back
     assert not fill4._misplaced(seen("white", None), [])  # on the floor: a source brick
 

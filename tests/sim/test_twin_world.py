@@ -472,6 +472,27 @@ def test_a_stray_of_the_item_in_the_row_behind_is_moved_into_the_destination(lay
     assert not world.scene.warnings()
 
 
+def test_a_brick_resting_on_another_in_a_row_is_taken_off_and_laid_in_a_slot(layout) -> None:
+    """A red brick dropped onto the one in area1's slot 1 rests on it, tilted: it does not lie
+    in the row, so the robot filling area1 takes it off (reported removed from area1) and
+    lays it into a free slot; both end lying flat in the row."""
+    world = TwinWorld(layout, robots=1, bricks={"red": 2}, seed=1)
+    x, y = (float(v) for v in layout.areas["area1"].slots()[1])
+    world.set_brick(0, x, y, 0.0)
+    world.scene.set_free_pose("red_1", x + 0.01, y, 0.0, z=0.035)
+    mujoco.mj_forward(world.scene.model, world.scene.data)
+    for _ in range(40):
+        world.step()
+    assert world.scene.brick_pose("red_1")[2] > 0.025  # resting on red_0
+    delivered, removed = collect_counting_removals(world, "red", "area1", 1, 150.0, 1)
+    assert delivered == 1, world.robot("r0").events
+    assert removed == [("area1", "red")]
+    assert world.area_counts()[("area1", "red")] == 2
+    for name in ("red_0", "red_1"):
+        assert world.scene.brick_pose(name)[2] < 0.012, name  # lying flat
+    assert not world.scene.warnings()
+
+
 @pytest.mark.slow
 def test_sixteen_robots_in_the_large_arena_keep_moving() -> None:
     layout = load_scenario("brick_layering").layout("large")
