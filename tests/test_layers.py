@@ -73,9 +73,9 @@ def test_the_checker_sees_lazy_imports(tmp_path: Path) -> None:
     assert _imports(f) == [(2, "pgswarm.behaviors.base")]
 
 
-def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
-    """MuJoCo for the world is the twin's (pgswarm/sim); the arm's IK (mink) loads the model."""
-    allowed = ("sim", "grasp", "commands", "models.py")
+def _importers_of(module: str, allowed: tuple[str, ...]) -> list[str]:
+    """``file:line`` of every import of ``module`` (or a submodule) in the package outside the
+    top-level parts ``allowed`` (folders or modules of pgswarm)."""
     bad = []
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE)
@@ -88,28 +88,19 @@ def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.module:
                 names = [node.module]
-            if any(n == "mujoco" or n.startswith("mujoco.") for n in names):
+            if any(n == module or n.startswith(module + ".") for n in names):
                 bad.append(f"{rel}:{node.lineno}")
-    assert bad == []
+    return bad
+
+
+def test_only_the_twin_and_the_arm_model_import_mujoco() -> None:
+    """MuJoCo for the world is the twin's (pgswarm/sim); the arm's IK (mink) loads the model."""
+    assert _importers_of("mujoco", ("sim", "grasp", "commands", "models.py")) == []
 
 
 def test_only_the_hardware_package_imports_cyclonedds() -> None:
     """DDS is the hardware backend's (pgswarm/hardware); commands reach it through that package."""
-    bad = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        rel = path.relative_to(PACKAGE)
-        if rel.parts[0] == "hardware":
-            continue
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                names = [node.module]
-            if any(n == "cyclonedds" or n.startswith("cyclonedds.") for n in names):
-                bad.append(f"{rel}:{node.lineno}")
-    assert bad == []
+    assert _importers_of("cyclonedds", ("hardware",)) == []
 
 
 @pytest.mark.parametrize("neutral", ["facts.py", "core/geometry.py"])

@@ -119,17 +119,27 @@ class Welch:
     p: float
 
 
-def welch(a: Sequence[float], b: Sequence[float]) -> Welch | None:
-    """Welch's two-tailed t-test of mean(a) = mean(b); None when it cannot be computed (fewer
+def _welch_parts(a: Sequence[float], b: Sequence[float]) -> tuple[int, int, float, float] | None:
+    """(n1, n2, var(a)/n1, var(b)/n2), or None when Welch's test cannot be computed (fewer
     than two samples in a group, or no variance in either: the standard error is 0)."""
     n1, n2 = len(a), len(b)
     if n1 < 2 or n2 < 2:
         return None
     v1 = statistics.variance(a) / n1
     v2 = statistics.variance(b) / n2
-    se2 = v1 + v2
-    if se2 <= 0:
+    if v1 + v2 <= 0:
         return None
+    return n1, n2, v1, v2
+
+
+def welch(a: Sequence[float], b: Sequence[float]) -> Welch | None:
+    """Welch's two-tailed t-test of mean(a) = mean(b); None when it cannot be computed (fewer
+    than two samples in a group, or no variance in either: the standard error is 0)."""
+    parts = _welch_parts(a, b)
+    if parts is None:
+        return None
+    n1, n2, v1, v2 = parts
+    se2 = v1 + v2
     t = (statistics.fmean(a) - statistics.fmean(b)) / math.sqrt(se2)
     df = se2 * se2 / (v1 * v1 / (n1 - 1) + v2 * v2 / (n2 - 1))
     return Welch(t=t, df=df, p=t_two_tailed_p(t, df))
@@ -138,14 +148,11 @@ def welch(a: Sequence[float], b: Sequence[float]) -> Welch | None:
 def welch_scipy(a: Sequence[float], b: Sequence[float]) -> Welch | None:
     """:func:`welch` computed by ``scipy.stats.ttest_ind(a, b, equal_var=False)`` (two-sided);
     None in the same cases."""
-    n1, n2 = len(a), len(b)
-    if n1 < 2 or n2 < 2:
+    parts = _welch_parts(a, b)
+    if parts is None:
         return None
-    v1 = statistics.variance(a) / n1
-    v2 = statistics.variance(b) / n2
+    n1, n2, v1, v2 = parts
     se2 = v1 + v2
-    if se2 <= 0:
-        return None
     import warnings
 
     from scipy import stats
