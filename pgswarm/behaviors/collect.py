@@ -33,7 +33,9 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   row only when those in front are empty. A brick seen lying in one (shoved or dropped there)
   is taken out first by a robot with empty hands: delivered if it is of the item's colour,
   else put down in the field (not a delivery).
-- A robot filling a row from the field also tidies bricks of its item that are out of place:
+- A robot filling a row from the field takes a brick of another colour lying in that row out
+  to the field, as one in a row in front (a row only ever holds its fill's colour), and tidies
+  bricks of its item that are out of place:
   in its destination or the row right behind it but not seated (``Sighting.seated``: pushed
   into the gap between rows or out in front, where the robot still attributes them to the
   nearest row), or sitting in the row behind among more bricks of other colours. It takes
@@ -154,7 +156,7 @@ class Collect:
         self._tidied = self._rows_tidied(skills, destination) if source == FIELD else frozenset()
         # Bricks of every colour matter where rows in front are cleared or a row behind is
         # tidied; otherwise only the item's.
-        self._look_for: str | None = None if self._front or len(self._tidied) > 1 else item
+        self._look_for: str | None = None if self._front or self._tidied else item
         self._tidying = False  # the brick approached is one to tidy (_misplaced)
         self.item = item
         self.source = source
@@ -279,7 +281,10 @@ class Collect:
             where = None if self.source == FIELD else self.source
             seen_now = s.visible_bricks(self._look_for)
             front = [
-                b for b in seen_now if b.area in self._front and not self._is_shunned(b.x, b.y)
+                b
+                for b in seen_now
+                if (b.area in self._front or self._stray_in_destination(b))
+                and not self._is_shunned(b.x, b.y)
             ]
             misplaced = [
                 b
@@ -558,6 +563,12 @@ class Collect:
         mine = sum(1 for o in seen if o.area == b.area and o.colour == self.item)
         there = sum(1 for o in seen if o.area == b.area)
         return there - mine > mine or there > len(self.skills.slots(b.area))
+
+    def _stray_in_destination(self, b: Sighting) -> bool:
+        """A brick of another colour in the row this action fills from the field: it takes a
+        slot the item needs and would make the robots believe the row full; it is taken out
+        to the field like one in a row in front (module doc)."""
+        return bool(self._tidied) and b.area == self.destination and b.colour != self.item
 
     def _still_misplaced(self) -> bool:
         """Look again at the brick to tidy from near it (the estimate is finer there): True if
