@@ -157,7 +157,7 @@ class Collect:
         # Bricks of every colour matter where rows in front are cleared or a row behind is
         # tidied; otherwise only the item's.
         self._look_for: str | None = None if self._front or self._tidied else item
-        self._tidying = False  # the brick approached is one to tidy (_misplaced)
+        self._tidying = False  # the brick approached is one to tidy (_to_tidy)
         self.item = item
         self.source = source
         self.destination = destination
@@ -281,20 +281,17 @@ class Collect:
             where = None if self.source == FIELD else self.source
             seen_now = s.visible_bricks(self._look_for)
             front = [
+                b for b in seen_now if b.area in self._front and not self._is_shunned(b.x, b.y)
+            ]
+            tidy = [
                 b
                 for b in seen_now
-                if (b.area in self._front or self._stray_in_destination(b))
-                and not self._is_shunned(b.x, b.y)
+                if not front and self._to_tidy(b, seen_now) and not self._is_shunned(b.x, b.y)
             ]
-            misplaced = [
-                b
-                for b in seen_now
-                if not front and self._misplaced(b, seen_now) and not self._is_shunned(b.x, b.y)
-            ]
-            self._tidying = bool(misplaced)
+            self._tidying = bool(tidy)
             takeable = (
                 front
-                or misplaced
+                or tidy
                 or [
                     b
                     for b in seen_now
@@ -395,13 +392,13 @@ class Collect:
                 if math.hypot(self._target[0] - x, self._target[1] - y) > s.reach:
                     self._go(Phase.SEEK)  # gone (taken by another robot) or out of view
                     return Status.RUNNING
-            elif self._tidying and not self._misplaced(target, seen):
+            elif self._tidying and not self._to_tidy(target, seen):
                 return self._leave_be(target)
         if self._since > self._approach_patience:
             self._go(Phase.SEEK)
             return Status.RUNNING
         if s.drive_to(*self._target, tolerance=0.8 * s.reach) is Status.SUCCESS:
-            if self._tidying and not self._still_misplaced():
+            if self._tidying and not self._still_to_tidy():
                 return Status.RUNNING
             self._go(Phase.PICK)
             return self._pick()
@@ -564,18 +561,24 @@ class Collect:
         there = sum(1 for o in seen if o.area == b.area)
         return there - mine > mine or there > len(self.skills.slots(b.area))
 
+    def _to_tidy(self, b: Sighting, seen: list[Sighting]) -> bool:
+        """A brick this robot sets right before fetching from the source: a stray of another
+        colour in its destination, or a misplaced brick of its item (module doc). Both are
+        looked at again from near before the pick (:meth:`_still_to_tidy`)."""
+        return self._stray_in_destination(b) or self._misplaced(b, seen)
+
     def _stray_in_destination(self, b: Sighting) -> bool:
         """A brick of another colour in the row this action fills from the field: it takes a
         slot the item needs and would make the robots believe the row full; it is taken out
         to the field like one in a row in front (module doc)."""
         return bool(self._tidied) and b.area == self.destination and b.colour != self.item
 
-    def _still_misplaced(self) -> bool:
+    def _still_to_tidy(self) -> bool:
         """Look again at the brick to tidy from near it (the estimate is finer there): True if
-        it still looks misplaced or is out of view, else leave it be (SEEK) and False."""
+        it still needs it or is out of view, else leave it be (SEEK) and False."""
         seen = self.skills.visible_bricks(self._look_for)
         target = next((b for b in seen if b.handle == self._handle), None)
-        if target is None or self._misplaced(target, seen):
+        if target is None or self._to_tidy(target, seen):
             return True
         self._leave_be(target)
         return False
