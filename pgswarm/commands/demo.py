@@ -6,7 +6,9 @@
 2. The mission run to completion by a 16-agent swarm in the flat world (summary, JSON, PNG).
 3. The same executive in the MuJoCo twin: two LoCoBots lay one brick per row with physics
    grasping (a short run: the full 16 bricks take 4 robots ~20 simulated minutes, ~1.5 min
-   here), then the twin rendered from above and from robot r0's camera.
+   here), then the twin rendered from above and from robot r0's camera. The twin swarm does
+   not finish every seed yet: a twin run that ends without completing is reported as such
+   (and in twin_run.json) and the demo goes on; errors and Ctrl-C stop it.
 
 Usage: ``pgswarm demo [SCENARIO] [--plan-only] [--agents N] [--seed S] [--out DIR] [--force]
 [--quiet]`` (SCENARIO: a shipped scenario's name, a folder or its scenario.yaml; default
@@ -32,6 +34,7 @@ from pgswarm.commands._common import (
     exit_epilog,
     scenario_of,
 )
+from pgswarm.exit_codes import OUTCOME_EXIT
 
 if TYPE_CHECKING:
     from pgswarm.planning import Atom, ParallelPlan, PlanningProblem
@@ -173,7 +176,15 @@ def _run_worlds(scenario: str, args: argparse.Namespace) -> int:
         ]
     )
     clock.done(3)
-    if code != 0:
+    outcomes = {c: name for name, c in OUTCOME_EXIT.items()}
+    if code in outcomes and code not in (0, OUTCOME_EXIT["interrupted"]):
+        # An honest outcome, not an error: the twin swarm does not finish every seed yet (the
+        # README's figures say how often). The demo goes on; the result file records it.
+        print(
+            f"  (the twin run ended '{outcomes[code]}' (exit {code}); the demo goes on: see "
+            f"{out / 'twin_run.json'})"
+        )
+    elif code != 0:
         return code
     print("\n[4/4] The MuJoCo twin (rendered headless):")
     code = cli(["view", scenario, "--seed", str(args.seed), "--png", str(out / "twin.png"), *extra])

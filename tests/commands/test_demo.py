@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 import pytest
 
@@ -58,3 +59,9 @@ def test_demo_runs_the_worlds(tmp_path, capsys: pytest.CaptureFixture[str]) -> N
         "twin_r0.png",
     ):
         assert (tmp_path / name).is_file(), name
+    flat = json.loads((tmp_path / "flat.json").read_text())
+    assert flat["outcome"] == "completed" and flat["world_goal"]
+    twin = json.loads((tmp_path / "twin_run.json").read_text())
+    # The twin run's outcome is whatever it was, said in the output either way.
+    assert twin["outcome"] in {"completed", "tick_limit", "goal_not_held", "replan_storm"}
+    assert twin["outcome"] == "completed" or f"the twin run ended '{twin['outcome']}'" in out
