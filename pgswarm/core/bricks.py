@@ -16,8 +16,14 @@ import numpy as np
 
 from pgswarm.facts import BRICK_SIZE  # re-exported: short side, long side, height [m]
 
+LYING_Z_MAX = 0.025
+"""Highest centre [m] of a brick lying on the floor itself: flat (9.6 mm up) or on its side
+(15.9 mm), a little tilted at most. A brick seen higher (but not held) rests on another brick
+or stands on its end: it fills no slot, and once picked it is set down as a flat one."""
+
 __all__ = [
     "BRICK_SIZE",
+    "LYING_Z_MAX",
     "PERCEPTION_LEVELS",
     "BrickEstimate",
     "BrickObservation",

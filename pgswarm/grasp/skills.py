@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pgswarm.core.bricks import BRICK_SIZE, BrickEstimate
+from pgswarm.core.bricks import BRICK_SIZE, LYING_Z_MAX, BrickEstimate
 from pgswarm.core.geometry import compose, half_wrap, wrap
 from pgswarm.core.status import Status
 from pgswarm.facts import ARM_JOINTS, BASE_RADIUS, BRICK_HALF_DIAGONAL, GRIPPER_OPENING
@@ -96,11 +96,6 @@ class GraspConfig:
     empty_gap: float = 0.0309
     width_tolerance: float = 0.008
     attempts: int = 3
-
-
-RESTING_Z_MAX = BRICK_SIZE[0] / 2 + 0.006
-"""Highest centre [m] of a brick resting on the floor itself (on its side it is 15.9 mm up); a
-brick seen higher rests on another brick (or stands on its end)."""
 
 
 def on_its_side(estimate: BrickEstimate) -> bool:
@@ -337,7 +332,7 @@ class Pick(ArmSkill):
                 # The brick's centre above its own bottom face: as seen, for one lying on the
                 # floor (flat, or on its side); a brick seen higher rests on another one, and
                 # lies flat on it as a rule, so it is set down as a flat one.
-                self.held_z = est.z if est.z <= RESTING_Z_MAX else BRICK_SIZE[2] / 2
+                self.held_z = est.z if est.z <= LYING_Z_MAX else BRICK_SIZE[2] / 2
                 lift = np.array([grasp[0], grasp[1], cfg.lift_height])
                 try:
                     yield from self._move_line(grasp, lift, self._q(), self.check_hold)

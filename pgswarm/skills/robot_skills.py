@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from pgswarm.core.bricks import (
+    LYING_Z_MAX,
     PERCEPTION_LEVELS,
     BrickEstimate,
     BrickObservation,
@@ -118,10 +119,11 @@ class SkillsConfig:
     sense_range: float = 1.5
     fov: float = math.radians(90.0)
     floor_z_max: float = 0.06
-    lying_z_max: float = 0.025
+    lying_z_max: float = LYING_Z_MAX
     """A brick whose centre is higher than this [m] (but below ``floor_z_max``) is not lying on
     the floor: it rests on another brick or stands on its end. It is seen and can be picked,
-    but never counts as seated in a row (the world's sensor does not count it either)."""
+    but never counts as seated in a row (pgswarm.core.bricks.LYING_Z_MAX, which the pick
+    also uses to set such a brick down flat)."""
     slot_tolerance: float = 0.03
     slot_footprint: tuple[float, float] = (0.035, 0.05)
     occupancy_range: float = 1.0
