@@ -154,8 +154,8 @@ class Collect:
         self._shunned: list[tuple[float, float, int]] = []  # (x, y [m], until tick)
         self._front = self._rows_in_front(skills, destination)
         self._tidied = self._rows_tidied(skills, destination) if source == FIELD else frozenset()
-        # Bricks of every colour matter where rows in front are cleared or a row behind is
-        # tidied; otherwise only the item's.
+        # Bricks of every colour matter where rows in front are cleared or the rows filled are
+        # tidied (strays of another colour); an emptying action looks for its item only.
         self._look_for: str | None = None if self._front or self._tidied else item
         self._tidying = False  # the brick approached is one to tidy (_to_tidy)
         self.item = item
