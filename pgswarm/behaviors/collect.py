@@ -46,12 +46,16 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
 - Durations are in seconds and counted in ticks of the skills' control period (``Skills.dt``),
   so the flat world (0.2 s) and the twin (0.05 s) wait equally long.
 - :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
-  every slot of its destination area occupied (its belief, updated while delivering and while
-  waiting in front of the area in VISIT; from the second VISIT on, the robot moves on to slots
-  it has not seen yet), the area's slot count, else 0. The
+  every slot of its destination area holding a brick of its item (its belief, updated while
+  delivering and while waiting in front of the area in VISIT; from the second VISIT on, the
+  robot moves on to slots it has not seen so recently), the area's slot count, else 0. The
   executive turns that into an observation token (a floor on the action's count), so a finished
-  row completes even when success tokens were lost with a removed robot. Slots do not tell
-  colours: the claim is that the row is full, and a row only ever holds its fill's colour.
+  row completes even when success tokens were lost with a removed robot. Colours count: with a
+  pose estimate a few degrees off, the full row behind looks like the destination (measured in
+  the twin: a 3-robot run's greens seen 6 cm off, in area4, made "area4 full of white" while two
+  whites were still in the grippers). Where the skills give sightings a lifetime
+  (``Skills.sighting_lifetime``: the twin's 20 s), only sightings that recent count: other
+  robots take bricks out of rows unseen; the flat world's rows change only by counted actions.
 - :meth:`Collect.stop` KEEPS a carried brick: the robot halts holding it. The next collect()
   delivers it if the colour matches its item, otherwise it discards it in the field first. A real
   robot cannot drop a brick in front of the target rows without spoiling them, and keeping it
@@ -92,6 +96,10 @@ WAIT_OFFSET = 1.0
 toward the field [m], so that they do not block the robots delivering there."""
 SHUN_RADIUS = 0.05
 """A seen brick within this of one that could not be picked counts as that brick [m]."""
+
+
+NEVER = -(1 << 40)
+"""A tick long before any run began (a slot not seen holding the item)."""
 
 
 def _ticks(seconds: float, dt: float) -> int:
@@ -146,6 +154,9 @@ class Collect:
         dt = skills.dt
         self._look_seek = _ticks(LOOK_EVERY_SEEK, dt)
         self._look = _ticks(LOOK_EVERY, dt)
+        # A row counts as seen full only on sightings of its slots this recent (None: any).
+        lifetime = skills.sighting_lifetime
+        self._full_within = None if lifetime is None else _ticks(lifetime, dt)
         self._deliver_patience = _ticks(DELIVER_PATIENCE, dt)
         self._approach_patience = _ticks(APPROACH_PATIENCE, dt)
         self._blocked_ticks = _ticks(BLOCKED_TIME, dt)
@@ -168,10 +179,16 @@ class Collect:
         self._field_hi = field.high.tolist()
         self._slots: list[list[float]] = []
         self._belief = np.zeros(0, np.int8)
+        self._belief_at = np.zeros(0, np.int64)  # behaviour tick each slot's belief was set
+        # behaviour tick each slot was last seen holding a brick of the item (NEVER: not so
+        # at its last sighting)
+        self._item_at = np.zeros(0, np.int64)
         self._blocked_until = np.zeros(0, np.int64)
         if destination != FIELD:
             self._slots = skills.slots(destination).tolist()
             self._belief = np.full(len(self._slots), SLOT_UNSEEN, np.int8)
+            self._belief_at = np.zeros(len(self._slots), np.int64)
+            self._item_at = np.full(len(self._slots), NEVER, np.int64)
             self._blocked_until = np.zeros(len(self._slots), np.int64)
         else:
             skills.region(destination)
@@ -342,8 +359,7 @@ class Collect:
                 # In front of the destination: look at its slots (is the job done?), then move
                 # on to slots not seen yet, so that one robot's view covers the whole row.
                 self._look_at_slots()
-                full = not np.any(self._belief != SLOT_OCCUPIED)
-                self._observed = len(self._slots) if full else 0
+                self._observed = len(self._slots) if self._seen_full() else 0
                 if self._visits > 1:
                     self._wait_at = self._visit_point()
         return Status.RUNNING
@@ -352,7 +368,7 @@ class Collect:
         """Where to wait in VISIT: on a first visit a random :meth:`_waiting_point`; on later
         ones (the job still looked undone) WAIT_OFFSET [m] in front of the nearest destination
         slot not seen yet, so that the robot's view comes to cover the whole row."""
-        unseen = np.flatnonzero(self._belief == SLOT_UNSEEN) if self._slots else ()
+        unseen = self._unsure() if self._slots else ()
         if self._visits <= 1 or len(unseen) == 0:
             return self._waiting_point()
         x, y, _ = self.skills.pose()
@@ -409,6 +425,7 @@ class Collect:
         if result is Status.RUNNING:
             return Status.RUNNING
         if result is Status.SUCCESS:
+            self._forget_slot_at(*self._target)
             if self.skills.holding() != self.item:  # a stray taken out of a row in front
                 self._discard_point = None
                 self._go(Phase.DISCARD)
@@ -476,6 +493,8 @@ class Collect:
         if result is Status.SUCCESS:
             if self.destination != FIELD:
                 self._belief[self._slot] = SLOT_OCCUPIED
+                self._belief_at[self._slot] = self._clock
+                self._item_at[self._slot] = self._clock
             self.deliveries += 1
             self._go(Phase.SEEK)
             return Status.SUCCESS
@@ -627,9 +646,44 @@ class Collect:
         return (pts[0], pts[1])
 
     def _look_at_slots(self) -> None:
+        """Merge what the camera sees of the destination's slots now into the belief (any
+        brick) and into when each slot was last seen holding the item."""
         seen = self.skills.slot_states(self.destination)
         mask = seen != SLOT_UNSEEN
         self._belief[mask] = seen[mask]
+        self._belief_at[mask] = self._clock
+        item = self.skills.slot_states(self.destination, self.item)
+        self._item_at[item == SLOT_OCCUPIED] = self._clock
+        self._item_at[item == SLOT_FREE] = NEVER
+
+    def _seen_full(self) -> bool:
+        """Every destination slot seen holding a brick of the item at its last sighting, each
+        sighting within the skills' sighting lifetime (when they have one)."""
+        if not np.all(self._belief == SLOT_OCCUPIED) or np.any(self._item_at == NEVER):
+            return False
+        return self._full_within is None or bool(
+            np.all(self._clock - self._item_at <= self._full_within)
+        )
+
+    def _unsure(self) -> np.ndarray:
+        """Indices of the slots unseen, or occupied but not seen holding the item recently
+        enough to count as full."""
+        unsure = self._belief == SLOT_UNSEEN
+        not_item = self._item_at == NEVER
+        if self._full_within is not None:
+            not_item |= self._clock - self._item_at > self._full_within
+        unsure |= (self._belief == SLOT_OCCUPIED) & not_item
+        return np.flatnonzero(unsure)
+
+    def _forget_slot_at(self, x: float, y: float) -> None:
+        """A brick was taken from (x, y) [m]: a destination slot it occupied is unseen again."""
+        if not self._slots:
+            return
+        pts = np.asarray(self._slots)
+        k = int(np.argmin((pts[:, 0] - x) ** 2 + (pts[:, 1] - y) ** 2))
+        if math.hypot(pts[k, 0] - x, pts[k, 1] - y) <= 2 * SHUN_RADIUS:
+            self._belief[k] = SLOT_UNSEEN
+            self._item_at[k] = NEVER
 
     def _choose_slot(self, randomise: bool = False) -> None:
         """Target a slot believed free and not blocked: the nearest, or a random one.
@@ -644,7 +698,8 @@ class Collect:
             cand = np.flatnonzero(self._belief != SLOT_OCCUPIED)
             if cand.size == 0:
                 self._slot = -1
-                self._observed = len(self._slots)  # every slot seen occupied
+                # every slot seen occupied (recently enough for an observation)
+                self._observed = len(self._slots) if self._seen_full() else 0
                 return
         self._observed = 0
         if randomise:

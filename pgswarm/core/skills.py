@@ -88,6 +88,13 @@ class Skills(Protocol):
         """Control period [s]: the time between two calls of a behaviour's tick."""
         ...
 
+    @property
+    def sighting_lifetime(self) -> float | None:
+        """How long [s] a sighting of a row's slot stays good enough to count the row full, or
+        None: forever (a world where bricks in rows move only by the robots' counted actions).
+        In physics, bricks are pushed off rows and other robots tidy them away unseen."""
+        ...
+
     def pose(self) -> tuple[float, float, float]:
         """The robot's own pose estimate (x [m], y [m], heading [rad])."""
         ...
@@ -154,6 +161,9 @@ class Skills(Protocol):
         """(capacity, 2) slot centres of an area [m], from the robot's map."""
         ...
 
-    def slot_states(self, area: str) -> np.ndarray:
-        """(capacity,) int8 per slot as seen now: SLOT_FREE, SLOT_OCCUPIED or SLOT_UNSEEN."""
+    def slot_states(self, area: str, colour: str | None = None) -> np.ndarray:
+        """(capacity,) int8 per slot as seen now: SLOT_FREE, SLOT_OCCUPIED or SLOT_UNSEEN.
+
+        colour: only a brick of this colour makes a slot occupied (a slot holding another
+        colour is then free); None: any brick does."""
         ...

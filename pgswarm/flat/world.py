@@ -892,11 +892,14 @@ class FlatWorld:
         if delivery is not None:
             self.deliveries.append(delivery)
 
-    def _slot_states(self, row: int, area: str) -> np.ndarray:
+    def _slot_states(self, row: int, area: str, colour: str | None = None) -> np.ndarray:
         slots = self._slots[self._check_area(area)]
         x, y = self._pos_list[row]
         seen = np.sum((slots - (x, y)) ** 2, axis=1) <= self.config.sense_range**2
-        occ = self.slot_brick[area] >= 0
+        bricks = self.slot_brick[area]
+        occ = bricks >= 0
+        if colour is not None:
+            occ &= self.brick_colour[bricks] == BRICK_COLORS.index(colour)
         out = np.full(len(slots), SLOT_UNSEEN, np.int8)
         out[seen & occ] = SLOT_OCCUPIED
         out[seen & ~occ] = SLOT_FREE
@@ -931,6 +934,11 @@ class FlatRobot:
     def dt(self) -> float:
         """Control period [s]: one world tick."""
         return self._world.config.dt
+
+    @property
+    def sighting_lifetime(self) -> float | None:
+        """None: in the flat world a row's bricks move only by counted actions."""
+        return None
 
     def pose(self) -> tuple[float, float, float]:
         """Pose (x [m], y [m], heading [rad]); exact in the flat world."""
@@ -996,6 +1004,7 @@ class FlatRobot:
         """(capacity, 2) slot centres of an area [m]."""
         return self._world._slots[self._world._check_area(area)]
 
-    def slot_states(self, area: str) -> np.ndarray:
-        """(capacity,) int8 slot states as seen now (SLOT_FREE / SLOT_OCCUPIED / SLOT_UNSEEN)."""
-        return self._world._slot_states(self._row, area)
+    def slot_states(self, area: str, colour: str | None = None) -> np.ndarray:
+        """(capacity,) int8 slot states as seen now (SLOT_FREE / SLOT_OCCUPIED / SLOT_UNSEEN);
+        with ``colour``, only a brick of that colour occupies a slot."""
+        return self._world._slot_states(self._row, area, colour)

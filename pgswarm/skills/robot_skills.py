@@ -152,6 +152,10 @@ class SkillsConfig:
     area_margin: float = 0.002
     """An area's rectangle is grown by this [m] on every side when deciding which area holds a
     point (as the twin world's sensor does)."""
+    sighting_lifetime: float = 20.0
+    """A row counts as seen full only when every slot was seen occupied within this [s]
+    (:attr:`pgswarm.core.skills.Skills.sighting_lifetime`): bricks are pushed off rows and
+    robots tidy them away, unseen by the others."""
     row_apron: float = 0.05
     """A brick within this of an area's rectangle (in the gap between two rows, or just in front
     of a row) is attributed to the nearest such area, not to the floor [m]: it was pushed or
@@ -362,6 +366,11 @@ class RobotSkills:
         """Pick/place distance from the robot's centre [m]."""
         return self.config.reach
 
+    @property
+    def sighting_lifetime(self) -> float | None:
+        """SkillsConfig.sighting_lifetime [s]."""
+        return self.config.sighting_lifetime
+
     def pose(self) -> tuple[float, float, float]:
         """The pose estimate (x [m], y [m], heading [rad])."""
         return self.poses.pose()
@@ -490,8 +499,9 @@ class RobotSkills:
             )
         return self._slots[area]
 
-    def slot_states(self, area: str) -> np.ndarray:
-        """(capacity,) int8: slots within sense range seen free or occupied, others unseen."""
+    def slot_states(self, area: str, colour: str | None = None) -> np.ndarray:
+        """(capacity,) int8: slots within sense range seen free or occupied, others unseen;
+        with ``colour``, only a brick of that colour occupies a slot."""
         slots = self.slots(area)
         x, y, _ = self.pose()
         cfg = self.config
@@ -504,6 +514,8 @@ class RobotSkills:
             # within occupancy_range: from farther, the pose error is too large to tell which
             # slot it is in, and the slot is reported unseen rather than occupied.
             if ob.z > cfg.floor_z_max or self._row_of(ob.x, ob.y) != area:
+                continue
+            if colour is not None and ob.colour != colour:
                 continue
             hit = np.hypot(slots[:, 0] - ob.x, slots[:, 1] - ob.y) <= cfg.slot_tolerance
             # A brick standing on its end or resting on another does not fill a slot (the

@@ -318,3 +318,57 @@ def test_bricks_taken_out_of_other_rows_are_reported_as_removals() -> None:
     empty = Collect(robot2, "red", "area1", "field", np.random.default_rng(1))
     run_until(world2, [empty], 3, 3000)
     assert empty.removed() == []
+
+
+class _Eyes:
+    """A flat robot whose view of the destination's slots is set by the test (``view``: any
+    brick; ``item_view``: bricks of the colour asked for, default the same), with a sighting
+    lifetime (the twin's skills have one: 20 s)."""
+
+    def __init__(self, robot: object, lifetime: float | None):
+        self._robot = robot
+        self.sighting_lifetime = lifetime
+        self.view: np.ndarray | None = None
+        self.item_view: np.ndarray | None = None
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._robot, name)
+
+    def slot_states(self, area: str, colour: str | None = None) -> np.ndarray:
+        view = self.item_view if colour is not None and self.item_view is not None else self.view
+        assert view is not None
+        return view.copy()
+
+
+@pytest.mark.parametrize("lifetime", [None, 1.0])
+def test_a_row_counts_as_seen_full_only_on_recent_sightings(lifetime: float | None) -> None:
+    """Every slot seen occupied once, then only slot 0 in view: with a sighting lifetime the
+    row stops counting as full (no observation) once the other slots' sightings are older than
+    it, and those slots are the ones to go and look at; without one it still counts."""
+    from pgswarm.core.skills import SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN
+
+    world = FlatWorld(tiny_layout(), seed=0)
+    eyes = _Eyes(world.add_agent("a", (0.0, -0.5)), lifetime)
+    b = Collect(eyes, "red", "field", "area1", np.random.default_rng(0))  # type: ignore[arg-type]
+    eyes.view = np.full(3, SLOT_OCCUPIED, np.int8)
+    b._look_at_slots()
+    assert b._seen_full() and list(b._unsure()) == []
+    eyes.view = np.array([SLOT_OCCUPIED, SLOT_UNSEEN, SLOT_UNSEEN], np.int8)
+    b._clock += round(2.0 / world.config.dt)  # 2 s later (the lifetime is 1 s)
+    b._look_at_slots()
+    if lifetime is None:
+        assert b._seen_full() and list(b._unsure()) == []
+    else:
+        assert not b._seen_full() and list(b._unsure()) == [1, 2]
+    # A brick taken from next to slot 2 makes that slot unseen whatever the lifetime.
+    slot2 = b._slots[2]
+    b._forget_slot_at(slot2[0] + 0.02, slot2[1])
+    assert not b._seen_full() and 2 in b._unsure()
+    # Every slot seen occupied now, but slot 1 by a brick of another colour: not full.
+    eyes.view = np.full(3, SLOT_OCCUPIED, np.int8)
+    eyes.item_view = np.array([SLOT_OCCUPIED, SLOT_FREE, SLOT_OCCUPIED], np.int8)
+    b._look_at_slots()
+    assert not b._seen_full() and list(b._unsure()) == [1]
+    eyes.item_view = None  # all of the item
+    b._look_at_slots()
+    assert b._seen_full()
