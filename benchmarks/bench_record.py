@@ -1,8 +1,8 @@
 """What recording a run costs: wall time with and without ``--record``, and file size.
 
 Run: ``MUJOCO_GL=egl .venv/bin/python benchmarks/bench_record.py [--twin-ticks 300]
-[--flat-ticks 600] [--repeats 3]``. Cases, each run in this process with the same options and
-seed, plain and recorded taking turns (round-robin, so load on a shared machine hits them
+[--flat-ticks 600] [--repeats 3] [--skip-twin | --skip-flat]``. Cases, each run in this
+process with the same options and seed, plain and recorded taking turns (round-robin, so load on a shared machine hits them
 alike; the fastest of the repeats is reported):
 
 - twin: 4 LoCoBots, oracle perception, recorded with camera images at 2 Hz JPEG (goal: at
@@ -54,6 +54,7 @@ def main() -> int:
     ap.add_argument("--flat-ticks", type=int, default=600, help="flat ticks (0.2 s each)")
     ap.add_argument("--repeats", type=int, default=3, help="runs per case (fastest reported)")
     ap.add_argument("--skip-twin", action="store_true", help="only the flat world")
+    ap.add_argument("--skip-flat", action="store_true", help="only the twin")
     args = ap.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
     cases = []
@@ -63,7 +64,8 @@ def main() -> int:
              {"image_rate": 2.0, "image_format": "jpeg"}),
             ("twin", 4, args.twin_ticks, 0.05, "no images", {"image_format": "none"}),
         ]  # fmt: skip
-    cases.append(("flat", 64, args.flat_ticks, 0.2, "default rates", {}))
+    if not args.skip_flat:
+        cases.append(("flat", 64, args.flat_ticks, 0.2, "default rates", {}))
     with tempfile.TemporaryDirectory() as tmp:
         print(f"{'world':<5} {'agents':>6} {'ticks':>6} {'recorded':<17} {'plain s':>8} "
               f"{'rec s':>8} {'extra':>7} {'goal':>5}  {'MB/sim min':>10}")  # fmt: skip

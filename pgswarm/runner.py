@@ -419,6 +419,11 @@ class _Counted:
         if removed is not None:
             self.removed = removed  # and the bricks it took out of rows
 
+    @property
+    def inner(self) -> Behavior:
+        """The behaviour counted (e.g. for its phase)."""
+        return self._inner
+
     def tick(self) -> Status:
         status = self._inner.tick()
         if status is Status.SUCCESS:

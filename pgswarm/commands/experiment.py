@@ -4,6 +4,8 @@ Example: ``pgswarm experiment scalability --world twin --runs 3 --out out/exp_sc
 
 Every run's row is appended to ``DIR/runs.csv`` as the run ends (so Ctrl-C or a kill loses no
 finished run), a rerun of the same command skips the (treatment, seed) pairs already there,
+``--record REC`` records every run to ``REC/<treatment>_seed<seed>.mcap`` and keeps the files
+of the runs that did not complete (``--record-only failed``, the default) or all of them,
 and at the end the report of ``pgswarm report DIR`` (:mod:`pgswarm.experiments.report`:
 summary.csv, tests.csv, figure.png and .svg, runs.parquet, report.txt) is written from the
 rows (all derived, so they are rewritten each time) and printed. ``--engine ray`` runs the
@@ -47,12 +49,17 @@ settings a rerun must share), then as `pgswarm report DIR` writes them: summary.
 paper), figure.png and figure.svg, runs.parquet, report.txt (with the ratios against the
 paper). A run counts as completed only when its outcome is 'completed' (every agent done and
 the world holds the goal).
+recordings (--record REC): REC/<treatment>_seed<seed>.mcap per run, recorded in the process
+that runs it (--jobs, Ray tasks: REC must be a folder every worker writes to); with
+--record-only failed (default) a completed run's file is deleted when the run ends; the row's
+'recording' column names each file kept.
 
 examples:
   pgswarm experiment scalability --runs 20 --jobs 2
   pgswarm experiment adaptability --world twin --runs 1 --out out/exp_adapt
   pgswarm experiment robustness --world flat --agents 4,8,16 --runs 5
   pgswarm experiment scalability --runs 1000 --engine ray --address auto
+  pgswarm experiment scalability --runs 100 --max-ticks 8000 --record out/failed_runs
 
 exit: 0 the sweep ran (whatever its runs' outcomes); 1 bad input, or some runs were refused
 or failed (their rows say why; a rerun retries them); 2 usage; 130 interrupted (finished rows
@@ -160,8 +167,78 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="start afresh: drop the rows already in DIR/runs.csv (else they are kept and "
         "skipped, and a folder with other settings is refused)",
     )
+    _add_recording(p)
     add_quiet(p)
     p.set_defaults(func=experiment_command)
+
+
+def _add_recording(p: argparse.ArgumentParser) -> None:
+    """--record DIR, --record-only and the recording options of ``pgswarm run``."""
+    g = p.add_argument_group("recording (one MCAP per run, docs/telemetry.md)")
+    g.add_argument(
+        "--record",
+        default=None,
+        metavar="DIR",
+        help="record each run to DIR/<treatment>_seed<seed>.mcap (the runs.csv row's "
+        "'recording' names the file kept)",
+    )
+    g.add_argument(
+        "--record-only",
+        default=None,
+        choices=("all", "failed"),
+        help="with --record: keep every run's file, or only those of runs that did not "
+        "complete (default: failed; a completed run's file is deleted when it ends)",
+    )
+    g.add_argument(
+        "--record-images",
+        default="jpeg",
+        choices=("jpeg", "raw", "none"),
+        help="twin: camera images as CompressedImage JPEG, raw Image, or none",
+    )
+    g.add_argument(
+        "--image-rate",
+        type=float,
+        default=2.0,
+        metavar="HZ",
+        help="twin: camera images per simulated second per robot",
+    )
+    g.add_argument(
+        "--no-record-depth", action="store_true", help="twin: leave the aligned depth out"
+    )
+    g.add_argument(
+        "--state-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="odometry, poses, /tf, agent states per simulated second (default: 10 in the "
+        "twin, 1 in the flat world)",
+    )
+
+
+def _recording(args: argparse.Namespace) -> Any:
+    """The sweep's :class:`~pgswarm.experiments.recording.SweepRecording` (None without
+    --record), checked; its folder absolute (worker processes and Ray tasks write there)."""
+    from pathlib import Path
+
+    if args.record is None:
+        if args.record_only is not None:
+            raise InputError("--record-only: needs --record DIR")
+        return None
+    from pgswarm.experiments.recording import SweepRecording
+    from pgswarm.telemetry.recorder import RecordOptions
+
+    record = SweepRecording(
+        folder=Path(args.record).expanduser().resolve(),
+        options=RecordOptions(
+            image_rate=args.image_rate,
+            image_format=args.record_images,
+            depth=not args.no_record_depth,
+            state_rate=args.state_rate,
+        ),
+        only=args.record_only or "failed",
+    )
+    record.check()
+    return record
 
 
 def experiment_command(args: argparse.Namespace) -> int:
@@ -179,6 +256,7 @@ def experiment_command(args: argparse.Namespace) -> int:
     if args.address is not None and args.engine != "ray":
         raise InputError("--address: needs --engine ray")
     base_seed = check_seed(args.seed)
+    record = _recording(args)
     agents = None if args.agents is None else [n for part in args.agents for n in part]
     spec = make_spec(
         args.name,
@@ -203,7 +281,7 @@ def experiment_command(args: argparse.Namespace) -> int:
     store.open({**spec.config(), "base_seed": base_seed}, force=args.force)
     seeds = run_seeds(base_seed, args.runs)
     total = len(seeds) * len(spec.treatments)
-    jobs = jobs_for(spec, seeds, store.done())
+    jobs = jobs_for(spec, seeds, store.done(), record)
     done_before = total - len(jobs)
     if not args.quiet:
         print(

@@ -157,6 +157,11 @@ class Agent:
         """Id of the current plan epoch."""
         return self.record.id
 
+    @property
+    def running_behavior(self) -> Behavior | None:
+        """The behaviour running the current action (as the factory made it), or None."""
+        return self._behavior
+
     # ------------------------------------------------------------------ EvalContext
 
     def count(self, action: str) -> int:

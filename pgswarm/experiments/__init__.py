@@ -6,6 +6,8 @@
   process pool;
 - :mod:`~pgswarm.experiments.store`: ``runs.csv``, a row per finished run, resumable, and
   ``runs.parquet`` from it;
+- :mod:`~pgswarm.experiments.recording`: a sweep's MCAP recordings, one per run, kept for the
+  failed runs (or all);
 - :mod:`~pgswarm.experiments.summary`: per-group statistics beside the paper's numbers;
 - :mod:`~pgswarm.experiments.stats`: Welch t-tests between the groups, Bonferroni-corrected;
 - :mod:`~pgswarm.experiments.figure`: the figure in the style of the paper's (PIL);
@@ -30,6 +32,7 @@ _EXPORTS = {
     "Group": "pgswarm.experiments.summary",
     "Job": "pgswarm.experiments.sweep",
     "RunStore": "pgswarm.experiments.store",
+    "SweepRecording": "pgswarm.experiments.recording",
     "Test": "pgswarm.experiments.stats",
     "Treatment": "pgswarm.experiments.specs",
     "compare": "pgswarm.experiments.stats",
@@ -52,6 +55,7 @@ _EXPORTS = {
 
 if TYPE_CHECKING:
     from pgswarm.experiments.figure import draw_figure
+    from pgswarm.experiments.recording import SweepRecording
     from pgswarm.experiments.report import ratios, spec_from_folder, write_report
     from pgswarm.experiments.specs import NAMES, ExperimentSpec, Treatment, spec
     from pgswarm.experiments.stats import Test, compare, write_tests
@@ -66,6 +70,7 @@ __all__ = [
     "Group",
     "Job",
     "RunStore",
+    "SweepRecording",
     "Test",
     "Treatment",
     "code_version",

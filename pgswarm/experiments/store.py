@@ -24,6 +24,7 @@ from pgswarm.errors import InputError
 
 __all__ = [
     "COLUMNS",
+    "LEGACY_COLUMNS",
     "PARQUET_TYPES",
     "RETRIED",
     "RunStore",
@@ -59,13 +60,18 @@ COLUMNS: tuple[str, ...] = (
     "max_ticks",
     "fidelity",
     "pgswarm_version",
+    "recording",
     "message",
 )
 """runs.csv's columns. bricks: deliveries (bricks put down at a destination, removals back
 into the field included); bricks_per_min: bricks per simulated minute; periods: for churn runs,
 ``agents:deliveries:ticks`` of each period, ';'-separated; run: the run's index under the base
 seed; seed: the run's own seed; pgswarm_version: the code that ran it (:func:`code_version`);
-message: why a run was refused or failed."""
+recording: the run's MCAP file when the sweep recorded it and kept it (``--record``,
+``--record-only``), else empty; message: why a run was refused or failed."""
+LEGACY_COLUMNS: tuple[str, ...] = tuple(c for c in COLUMNS if c != "recording")
+"""runs.csv's columns before ``recording``: such a file is read (the column empty) and rewritten
+with :data:`COLUMNS` when its sweep resumes."""
 RETRIED: tuple[str, ...] = ("refused", "error")
 """Outcomes a rerun retries (their rows are dropped first)."""
 
@@ -226,7 +232,7 @@ class RunStore:
                 )
             rows = self.rows()
             keep = [r for r in rows if r["outcome"] not in RETRIED]
-            if len(keep) != len(rows):
+            if len(keep) != len(rows) or self._header() != list(COLUMNS):
                 self._rewrite(keep)
         from pgswarm.results import atomic_write_text
 
@@ -253,13 +259,19 @@ class RunStore:
             return []
         with self.path.open(newline="", encoding="utf-8") as f:
             reader = csv.DictReader(f)
-            if reader.fieldnames is not None and list(reader.fieldnames) != list(COLUMNS):
+            names = None if reader.fieldnames is None else list(reader.fieldnames)
+            if names is not None and names not in (list(COLUMNS), list(LEGACY_COLUMNS)):
                 raise InputError(
                     f"runs.csv: columns {reader.fieldnames} are not this version's "
                     f"({', '.join(COLUMNS)}); use another --out or --force",
                     self.path,
                 )
-            return [dict(r) for r in reader if r.get("seed")]
+            return [{c: r.get(c) or "" for c in COLUMNS} for r in reader if r.get("seed")]
+
+    def _header(self) -> list[str]:
+        """runs.csv's columns as its first line names them ([] for an empty file)."""
+        with self.path.open(newline="", encoding="utf-8") as f:
+            return next(csv.reader(f), [])
 
     def done(self) -> set[tuple[str, int]]:
         """(treatment, seed) of every finished run."""

@@ -8,7 +8,9 @@ refuses (a ConfigError, e.g. churn in a world that cannot add robots) is a row w
 'refused' and the message; any other failure of one run is a row 'error', and the sweep goes
 on. Ctrl-C stops the sweep: the interrupted runs write no row, finished ones are kept. With
 the 'ray' engine the runs are Ray tasks (a cluster, or a local Ray instance; ray is imported
-only then); the rows are the same.
+only then); the rows are the same. With a :class:`~pgswarm.experiments.recording.SweepRecording`
+each run records itself to MCAP in the process that runs it, and its row's ``recording`` is
+the file kept (empty when the run's file was deleted: see that module).
 """
 
 from __future__ import annotations
@@ -17,10 +19,12 @@ import dataclasses
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from pgswarm.experiments.recording import SweepRecording, run_recorded
 from pgswarm.experiments.specs import ExperimentSpec, Treatment
 from pgswarm.experiments.store import RunStore, format_periods
 
@@ -35,12 +39,14 @@ def run_seeds(base: int, runs: int) -> list[int]:
 
 @dataclass(frozen=True)
 class Job:
-    """One run of a sweep: its experiment, treatment, index under the base seed and seed."""
+    """One run of a sweep: its experiment, treatment, index under the base seed and seed;
+    record: where and whether to record it (None: not recorded)."""
 
     spec: ExperimentSpec
     treatment: Treatment
     run: int
     seed: int
+    record: SweepRecording | None = None
 
     @property
     def key(self) -> tuple[str, int]:
@@ -49,13 +55,16 @@ class Job:
 
 
 def jobs_for(
-    spec: ExperimentSpec, seeds: Sequence[int], done: Iterable[tuple[str, int]] = ()
+    spec: ExperimentSpec,
+    seeds: Sequence[int],
+    done: Iterable[tuple[str, int]] = (),
+    record: SweepRecording | None = None,
 ) -> list[Job]:
     """Every (treatment, seed) job of the sweep not in ``done``, seed by seed (so that an
-    interrupted sweep has every treatment's first runs)."""
+    interrupted sweep has every treatment's first runs); record: each job's recording."""
     skip = set(done)
     return [
-        Job(spec, t, i, s)
+        Job(spec, t, i, s, record)
         for i, s in enumerate(seeds)
         for t in spec.treatments
         if (t.label, s) not in skip
@@ -122,7 +131,8 @@ def _base_row(job: Job) -> dict[str, Any]:
 
 def run_job(job: Job, progress: Callable[[Any], None] | None = None) -> dict[str, Any]:
     """Run one job to its end; its runs.csv row. A refused run is outcome 'refused' and any
-    other failure 'error' (with the message); Ctrl-C gives outcome 'interrupted'."""
+    other failure 'error' (with the message); Ctrl-C gives outcome 'interrupted'. A recorded
+    job's row has ``recording``: the file's path when it is kept, else ''."""
     from pgswarm.errors import ConfigError
     from pgswarm.runner import run
 
@@ -130,8 +140,13 @@ def run_job(job: Job, progress: Callable[[Any], None] | None = None) -> dict[str
     row = _base_row(job)
     start = time.perf_counter()
     opts = _options(spec, job.treatment, job.seed)
+    path = None if job.record is None else job.record.path_for(job.treatment.label, job.seed)
     try:
-        result = run(opts, progress)
+        if job.record is None or path is None:
+            result = run(opts, progress)
+        else:
+            meta = {"experiment": spec.name, "treatment": job.treatment.label, "run": job.run}
+            result = run_recorded(opts, path, job.record.options, meta, progress)
     except ConfigError as exc:
         return {
             **row,
@@ -149,6 +164,7 @@ def run_job(job: Job, progress: Callable[[Any], None] | None = None) -> dict[str
             "completed": False,
             "message": f"{type(exc).__name__}: {_one_line(exc)}",
             "wall_s": time.perf_counter() - start,
+            "recording": _kept(job, path, "error"),
         }
     sim_s = result.ticks * result.dt
     row.update(
@@ -166,8 +182,20 @@ def run_job(job: Job, progress: Callable[[Any], None] | None = None) -> dict[str
         periods=format_periods(result.periods) if spec.period is not None else "",
         layout=result.layout,
         fidelity=result.fidelity,
+        recording=_kept(job, path, result.outcome),
     )
     return row
+
+
+def _kept(job: Job, path: Path | None, outcome: str) -> str:
+    """The recording's path if the job keeps it after ``outcome`` ('' otherwise: the file of
+    a run it does not keep is deleted now; an interrupted run's is left for the rerun)."""
+    if job.record is None or path is None or not path.exists():
+        return ""
+    if outcome == "interrupted" or job.record.keeps(outcome):
+        return str(path)
+    path.unlink()
+    return ""
 
 
 def _pool_job(job: Job) -> dict[str, Any]:

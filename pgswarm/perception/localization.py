@@ -11,6 +11,7 @@ track (wheel slip, a push) and re-initialises on them.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -145,3 +146,15 @@ class PoseFilter:
     def std(self) -> np.ndarray:
         """(3,) standard deviations of the estimate [m, m, rad]."""
         return np.sqrt(np.diag(self.cov))
+
+    @property
+    def pending(self) -> tuple[np.ndarray, ...]:
+        """Rejected fixes waiting to confirm a relocalisation: copies, (3,) each [m, m, rad]."""
+        return tuple(p.copy() for p in self._pending)
+
+    def restore(self, mean: np.ndarray, cov: np.ndarray, pending: Sequence[np.ndarray]) -> None:
+        """Put the filter in a recorded state: mean (3,), cov (3, 3), pending fixes (3,) each
+        (e.g. a replay starting where a recording began)."""
+        self.mean = np.array(mean, dtype=float)
+        self.cov = np.array(cov, dtype=float)
+        self._pending = [np.array(p, dtype=float) for p in pending]

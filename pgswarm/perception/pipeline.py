@@ -186,6 +186,23 @@ class PerceptionPipeline:
         """(3,) current estimate x, y [m], yaw [rad]."""
         return self.filter.mean.copy()
 
+    @property
+    def last_odometry(self) -> np.ndarray | None:
+        """(3,) the odometry pose of the last tick [m, m, rad] (a copy), None before the first."""
+        return None if self._odom is None else self._odom.copy()
+
+    @property
+    def frame_stamp(self) -> float | None:
+        """Stamp of the last frame processed [s], None before the first."""
+        return self._frame_stamp
+
+    def restore_state(self, last_odometry: np.ndarray | None, frame_stamp: float | None) -> None:
+        """Put the pipeline's tick state back as recorded: the odometry pose (3,) of its last
+        tick [m, m, rad] (None: none yet) and the stamp of its last frame [s] (None: none)
+        (the filter's own state: :meth:`PoseFilter.restore`)."""
+        self._odom = None if last_odometry is None else np.array(last_odometry, dtype=float)
+        self._frame_stamp = None if frame_stamp is None else float(frame_stamp)
+
     def tick(
         self,
         odometry: Odometry,

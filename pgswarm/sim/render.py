@@ -65,6 +65,40 @@ def project(
     return out
 
 
+class _OnePassRenderer(mujoco.Renderer):
+    """``mujoco.Renderer`` plus :meth:`render_rgbd`: colour and depth read from one pass."""
+
+    def render_rgbd(self) -> tuple[np.ndarray, np.ndarray]:
+        """The scene as last updated, rendered once (colour mode, no segmentation flags):
+        ((H, W, 3) uint8 colour, (H, W) float32 depth along the optical axis [m]), the depth
+        buffer converted to metres exactly as ``mujoco.Renderer.render`` converts it."""
+        if self._mjr_context is None:
+            raise PgswarmError("the renderer is closed")
+        if self._gl_context:
+            self._gl_context.make_current()
+        h, w = self.height, self.width
+        rgb = np.empty((h, w, 3), dtype=np.uint8)
+        raw = np.empty((h, w), dtype=np.float32)
+        mujoco.mjr_render(self._rect, self._scene, self._mjr_context)
+        mujoco.mjr_readPixels(rgb, raw, self._rect, self._mjr_context)
+        extent = self.model.stat.extent
+        zfar = np.float32(self.model.vis.map.zfar * extent)
+        znear = np.float32(self.model.vis.map.znear * extent)
+        z = raw.astype(np.float64)
+        if self._scene.camera[0].orthographic:
+            z = zfar - z * (zfar - znear)
+        else:  # reversed-Z perspective: undo the projection (float32 coefficients, as glFrustum)
+            c_coef = -(zfar + znear) / (zfar - znear)
+            d_coef = -(np.float32(2) * zfar * znear) / (zfar - znear)
+            c_coef = np.float32(-0.5) * c_coef - np.float32(0.5)
+            d_coef = np.float32(-0.5) * d_coef
+            z = d_coef / (z + c_coef)
+        depth = z.astype(np.float32)
+        if self._gl_context:  # EGL, OSMesa and GLFW read the image bottom row first
+            rgb, depth = np.flipud(rgb), np.flipud(depth)
+        return np.ascontiguousarray(rgb), np.ascontiguousarray(depth)
+
+
 def _gl_backend() -> str:
     """The GL backend MuJoCo chose when it was imported ('' means its default, GLFW)."""
     from mujoco.rendering.classic import gl_context
@@ -98,7 +132,7 @@ class Renderer:
         self.model = model
         self.width = width
         self.height = height
-        self._renderer = mujoco.Renderer(model, height=height, width=width)
+        self._renderer = _OnePassRenderer(model, height=height, width=width)
         self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(shadows)
         self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
 
@@ -115,6 +149,15 @@ class Renderer:
         out = self._renderer.render().copy()
         self._renderer.disable_depth_rendering()
         return out
+
+    def rgbd(self, data: mujoco.MjData, camera: str | int) -> tuple[np.ndarray, np.ndarray]:
+        """((H, W, 3) uint8 colour, (H, W) float32 depth along the optical axis [m]) from one
+        render pass: the colour equals :meth:`rgb`'s; the depth is read from the colour pass's
+        depth buffer, where :meth:`depth` renders a second, segmented pass (equal to within a
+        few mm: tests/sim/test_render.py), so a frame with both costs about one render."""
+        self._renderer.disable_depth_rendering()
+        self._renderer.update_scene(data, _camera_id(self.model, camera))
+        return self._renderer.render_rgbd()
 
     def segmentation(self, data: mujoco.MjData, camera: str | int) -> np.ndarray:
         """(H, W) int32 id of the geom seen at each pixel, -1 where no geom is (sky, skybox)."""

@@ -78,14 +78,14 @@ def pipeline_config(pipeline: PerceptionPipeline) -> dict[str, Any]:
     import dataclasses
 
     f = pipeline.filter
-    last_odom = getattr(pipeline, "_odom", None)
-    frame_stamp = getattr(pipeline, "_frame_stamp", None)
+    last_odom = pipeline.last_odometry
+    frame_stamp = pipeline.frame_stamp
     return {
         "last_odom": None if last_odom is None else _floats(last_odom),
         "frame_stamp": None if frame_stamp is None else float(frame_stamp),
         "mean": _floats(f.mean),
         "cov": [_floats(row) for row in f.cov],
-        "pending": [_floats(p) for p in getattr(f, "_pending", [])],
+        "pending": [_floats(p) for p in f.pending],
         "pipeline": {
             k: list(v) if isinstance(v, tuple) else v
             for k, v in dataclasses.asdict(pipeline.config).items()

@@ -9,7 +9,8 @@ full list with types and rates):
 Per robot, under its namespace (robot ``r<i>`` / ``a<i>`` is ``locobot<i+1>``:
 :func:`pgswarm.telemetry.ros.ns_of`), names and types from the hardware topic map
 (:func:`pgswarm.hardware.topic_map.load_topic_map`), twin only: odometry, joint_states, the
-base twist, arm/pan-tilt (``JointGroupCommand``) and gripper (``JointSingleCommand``) commands,
+base twist, arm/pan-tilt (``JointGroupCommand``) and gripper (``JointSingleCommand``: the PWM
+command the Interbotix driver takes, as the hardware backend sends it: :func:`gripper_command`),
 colour images (``CompressedImage`` JPEG or raw ``Image``) with ``camera_info``, aligned depth
 (``16UC1`` [mm], as the RealSense driver publishes), at ``image_rate``; the robot's pose
 estimate (``perception/pose``); at perception ``camera``, every pipeline tick
@@ -40,11 +41,21 @@ import numpy as np
 
 from pgswarm import __version__
 from pgswarm.errors import ConfigError
+from pgswarm.facts import GRIPPER_OPENING
+from pgswarm.hardware.fleet import Safety
 from pgswarm.runner import EventHook, _Run
 from pgswarm.telemetry import ros
 from pgswarm.telemetry.writer import DEFAULT_CHUNK_SIZE, Listener, TelemetryWriter
 
-__all__ = ["DEFAULT_RATES", "IMAGE_FORMATS", "ImageFormat", "RecordOptions", "Recorder"]
+__all__ = [
+    "DEFAULT_RATES",
+    "GRIPPER_PWM",
+    "IMAGE_FORMATS",
+    "ImageFormat",
+    "RecordOptions",
+    "Recorder",
+    "gripper_command",
+]
 
 ImageFormat = Literal["jpeg", "raw", "none"]
 IMAGE_FORMATS: tuple[str, ...] = ("jpeg", "raw", "none")
@@ -111,6 +122,20 @@ thousands of ticks per wall second) once per simulated second, its scene every 1
 a 64-agent recording's cost near the 25 % goal (benchmarks/bench_record.py)."""
 
 
+GRIPPER_PWM: float = float(Safety().gripper_pwm)
+"""PWM magnitude of the recorded gripper commands: the fleet file's default
+(``safety.gripper_pwm``, :class:`pgswarm.hardware.fleet.Safety`)."""
+
+
+def gripper_command(opening: float, pwm: float = GRIPPER_PWM) -> float:
+    """The ``cmd`` of the ``gripper`` ``JointSingleCommand`` a real LoCoBot's Interbotix driver
+    receives for a finger opening [m]: the driver runs the gripper in PWM mode, so ``+pwm``
+    (open) when the opening is at least the middle of :data:`pgswarm.facts.GRIPPER_OPENING`,
+    ``-pwm`` (close) below it, the rule :class:`pgswarm.hardware.ros_robot.RosRobot` sends by."""
+    mid = 0.5 * (GRIPPER_OPENING[0] + GRIPPER_OPENING[1])
+    return float(pwm) if opening >= mid else -float(pwm)
+
+
 def _every(rate: float, dt: float) -> int:
     """Ticks between two samples at ``rate`` [Hz] (0 when the rate is 0: never)."""
     if rate <= 0:
@@ -119,12 +144,14 @@ def _every(rate: float, dt: float) -> int:
 
 
 def _behavior_phase(agent: Any) -> str | None:
-    """The phase of the agent's running behaviour (e.g. collect's SEEK, CARRY), or None.
+    """The phase of the agent's running behaviour (e.g. collect's SEEK, CARRY), or None (no
+    behaviour running, or one without phases).
 
-    Reads the executive's running behaviour (the run's counting wrapper around it) by its
-    attributes: the executive keeps it private and offers no accessor yet."""
-    behavior = getattr(agent, "_behavior", None)
-    inner = getattr(behavior, "_inner", behavior)
+    The executive's :attr:`~pgswarm.executive.agent.Agent.running_behavior` is the run's
+    counting wrapper (its ``inner`` is the behaviour itself); ``phase`` is not part of the
+    Behavior protocol, so it is looked up by name."""
+    behavior = agent.running_behavior
+    inner = getattr(behavior, "inner", behavior)
     phase = getattr(inner, "phase", None)
     if phase is None:
         return None
@@ -204,6 +231,7 @@ class Recorder(EventHook):
         self._versions: dict[str, int] = {}
         self._robots: dict[str, str] = {}  # robot id -> namespace
         self._commands: dict[str, dict[str, tuple[float, ...]]] = {}
+        self._gripper_sent: dict[str, float] = {}  # robot id -> last gripper PWM command
         self._frames: dict[str, Any] = {}  # newest pipeline frame per robot (camera level)
         self._last_tick = -1
         self.closed = False
@@ -556,13 +584,15 @@ class Recorder(EventHook):
                         {"name": group, "cmd": [float(v) for v in cmds[key]]},
                         when,
                     )
-            if cmds["gripper"] != last.get("gripper"):
+            pwm = gripper_command(float(cmds["gripper"][0]))
+            if pwm != self._gripper_sent.get(rid):
                 w.ros2(
                     topics.name("joint_single_command", ns),
                     topics.type("joint_single_command"),
-                    {"name": "gripper", "cmd": float(cmds["gripper"][0])},
+                    {"name": "gripper", "cmd": pwm},
                     when,
                 )
+                self._gripper_sent[rid] = pwm
             self._commands[rid] = cmds
 
     # ----------------------------------------------------------------- camera
@@ -591,7 +621,9 @@ class Recorder(EventHook):
         """The robot's camera frame now, rendered for the recording (the oracle and truth
         levels use no camera): what :meth:`pgswarm.sim.twin_robot.TwinRobot.camera` renders (its
         camera, resolution and intrinsics, the pan/tilt now), with one renderer for every
-        robot instead of a GL context each."""
+        robot instead of a GL context each. Colour and depth come from one render pass
+        (:meth:`pgswarm.sim.render.Renderer.rgbd`: the colour is the same, the depth the
+        colour pass's multisampled depth buffer, not the camera level's second pass)."""
         from pgswarm.robot import CameraFrame
         from pgswarm.sim.render import Renderer, camera_matrix
 
@@ -607,9 +639,13 @@ class Recorder(EventHook):
             self._renderer = Renderer(scene.model, width, height)
         cam = robot.index.camera
         joints = robot.joint_states().position
+        if self.options.depth:
+            rgb, depth = self._renderer.rgbd(scene.data, cam)
+        else:
+            rgb, depth = self._renderer.rgb(scene.data, cam), None
         return CameraFrame(
-            rgb=self._renderer.rgb(scene.data, cam),
-            depth=self._renderer.depth(scene.data, cam) if self.options.depth else None,
+            rgb=rgb,
+            depth=depth,
             intrinsics=camera_matrix(scene.model, cam, width, height),
             stamp=float(scene.time),
             pan=float(joints["pan"]),

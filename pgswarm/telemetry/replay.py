@@ -84,13 +84,15 @@ def _pipeline(config: Mapping[str, Any], tag_map: Any) -> PerceptionPipeline:
         config=PipelineConfig(**raw),
         localization=LocalizationConfig(**config["localization"]),
     )
-    f = pipeline.filter
-    f.mean = np.asarray(config["mean"], float)
-    f.cov = np.asarray(config["cov"], float)
-    f._pending = [np.asarray(p, float) for p in config.get("pending", [])]
-    if config.get("last_odom") is not None:
-        pipeline._odom = np.asarray(config["last_odom"], float)
-    pipeline._frame_stamp = config.get("frame_stamp")
+    pipeline.filter.restore(
+        np.asarray(config["mean"], float),
+        np.asarray(config["cov"], float),
+        [np.asarray(p, float) for p in config.get("pending", [])],
+    )
+    last_odom = config.get("last_odom")
+    pipeline.restore_state(
+        None if last_odom is None else np.asarray(last_odom, float), config.get("frame_stamp")
+    )
     return pipeline
 
 

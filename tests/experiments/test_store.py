@@ -7,7 +7,13 @@ from pathlib import Path
 import pytest
 
 from pgswarm.errors import InputError
-from pgswarm.experiments.store import COLUMNS, RunStore, format_periods, parse_periods
+from pgswarm.experiments.store import (
+    COLUMNS,
+    LEGACY_COLUMNS,
+    RunStore,
+    format_periods,
+    parse_periods,
+)
 
 CONFIG = {"experiment": "scalability", "world": "flat", "max_ticks": 100}
 
@@ -59,6 +65,27 @@ def test_other_settings_are_refused_and_force_starts_afresh(tmp_path: Path) -> N
     fresh = RunStore(tmp_path)
     fresh.open({**CONFIG, "max_ticks": 200}, force=True)
     assert fresh.rows() == []
+
+
+def test_a_sweep_from_before_the_recording_column_resumes(tmp_path: Path) -> None:
+    """A runs.csv without ``recording`` is read (the column empty) and rewritten with it."""
+    import csv
+
+    RunStore(tmp_path).open(CONFIG)  # experiment.json
+    with (tmp_path / "runs.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=LEGACY_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerow({k: str(v) for k, v in _row("4", 1).items()})
+        writer.writerow({k: str(v) for k, v in _row("8", 1, "error").items()})
+    store = RunStore(tmp_path)
+    store.open(CONFIG)
+    assert store.path.read_text().splitlines()[0] == ",".join(COLUMNS)
+    assert [(r["treatment"], r["recording"]) for r in store.rows()] == [("4", "")]
+    store.append({**_row("8", 1), "recording": "/r/8_seed1.mcap"})
+    assert [r["recording"] for r in RunStore(tmp_path).rows()] == ["", "/r/8_seed1.mcap"]
+    (tmp_path / "runs.csv").write_text("seed,other\n1,2\n")
+    with pytest.raises(InputError, match="not this version's"):
+        RunStore(tmp_path).rows()
 
 
 def test_a_file_is_not_a_folder(tmp_path: Path) -> None:

@@ -108,3 +108,53 @@ def test_segmentation_shows_a_brick_where_its_centre_projects(renderer_and_scene
     seen = ids[int(v), int(u)]
     assert seen >= 0 and scene.model.geom_bodyid[seen] == brick.body
     assert (ids == -1).sum() < ids.size  # the floor is a geom too
+
+
+def _depth_edges(depth: np.ndarray, step: float = 0.02) -> np.ndarray:
+    """(H, W) bool: pixels whose 3 x 3 neighbourhood spans more than ``step`` [m] of depth."""
+    pad = np.pad(depth, 1, mode="edge")
+    h, w = depth.shape
+    shifts = np.stack([pad[i : i + h, j : j + w] for i in range(3) for j in range(3)])
+    return (shifts.max(axis=0) - shifts.min(axis=0)) > step
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "yaw", "tilt"),
+    [(0.0, 0.0, 0.0, 0.3), (0.25, 0.1, 0.0, 0.6), (-0.6, -0.1, math.pi / 2, 0.2)],
+)
+def test_rgbd_is_one_pass_with_rgbs_colour_and_depths_depth(
+    renderer_and_scene, x: float, y: float, yaw: float, tilt: float
+) -> None:
+    """rgbd's colour is rgb()'s, bit for bit. Its depth is the colour pass's multisampled
+    depth buffer, depth() a second, segmented pass without multisampling: on surfaces within
+    the D435's 10 m (away from depth edges, where a pixel's samples straddle two surfaces) they
+    agree to a few mm (measured: 99.9th percentile <= 3.9 mm, max 11.8 mm over six views)."""
+    renderer, scene = renderer_and_scene
+    _pose_robot(scene, x, y, yaw, tilt)
+    cam = scene.robots["r0"].camera
+    rgb, depth = renderer.rgbd(scene.data, cam)
+    assert rgb.dtype == np.uint8 and rgb.shape == (HEIGHT, WIDTH, 3)
+    assert depth.dtype == np.float32 and depth.shape == (HEIGHT, WIDTH)
+    assert np.array_equal(rgb, renderer.rgb(scene.data, cam))
+    two_pass = renderer.depth(scene.data, cam)
+    both = np.isfinite(depth) & np.isfinite(two_pass) & (two_pass <= 10.0)
+    smooth = both & ~_depth_edges(two_pass)
+    assert smooth.sum() > 0.2 * smooth.size
+    diff = np.abs(depth - two_pass)[smooth]
+    assert np.median(diff) < 0.0015 and np.percentile(diff, 99.9) < 0.005 and diff.max() < 0.02
+
+
+def test_rgbd_depth_equals_depth_without_multisampling() -> None:
+    """With no multisampling the one pass reads exactly the depth the second pass does: the
+    metric conversion is mujoco.Renderer's (any slip in it would show here)."""
+    scene = build_scene(LAYOUT, robots=1, bricks={"red": 2}, seed=0)
+    scene.model.vis.quality.offsamples = 0
+    with Renderer(scene.model, WIDTH, HEIGHT) as renderer:
+        _pose_robot(scene, -0.3, -0.2, math.pi, tilt=0.1)
+        cam = scene.robots["r0"].camera
+        rgb, depth = renderer.rgbd(scene.data, cam)
+        two_pass = renderer.depth(scene.data, cam)
+        seen = two_pass <= 10.0  # geoms (the sky is the far plane in depth(), the skybox here)
+        assert seen.sum() > 0.2 * seen.size
+        assert np.array_equal(depth[seen], two_pass[seen])
+        assert np.array_equal(rgb, renderer.rgb(scene.data, cam))

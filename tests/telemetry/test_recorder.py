@@ -4,17 +4,21 @@ never changes the run."""
 from __future__ import annotations
 
 import io
+import itertools
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
+from pgswarm.behaviors.collect import Phase
 from pgswarm.errors import ConfigError
+from pgswarm.facts import GRIPPER_OPENING
+from pgswarm.hardware.fleet import Safety
 from pgswarm.hardware.topic_map import load_topic_map
 from pgswarm.runner import RunOptions, build, loop, summarise
 from pgswarm.telemetry.reader import Scan, read_messages
-from pgswarm.telemetry.recorder import Recorder, RecordOptions
+from pgswarm.telemetry.recorder import GRIPPER_PWM, Recorder, RecordOptions, gripper_command
 
 
 def _run(opts: RunOptions, path: Path | None, record: RecordOptions | None = None):
@@ -62,6 +66,9 @@ def test_a_flat_recording_holds_the_swarm_channels_and_changes_nothing(tmp_path:
         learned = sum(r.value["received"].get(agent_id, 0) for r in by_topic["/swarm/tokens"])
         assert learned == state["tokens"]
     assert all(a["done"] for a in agents.values()) == plain.agents_done
+    # the running behaviour's phase (Agent.running_behavior through the counting wrapper)
+    phases = {s["behavior"] for r in by_topic["/swarm/agents"] for s in r.value["agents"].values()}
+    assert {"SEEK", "DELIVER"} <= phases and phases <= {p.name for p in Phase} | {None}
     # state every 5 Hz = every tick of the flat world (0.2 s)
     assert len(by_topic["/truth/poses"]) == plain.ticks + 1
     final = by_topic["/truth/poses"][-1].value["poses"]
@@ -124,6 +131,12 @@ def test_a_twin_recording_uses_the_topic_map_and_changes_nothing(tmp_path: Path)
     world = plain.world_state
     assert world is not None
     assert final["r0"] == pytest.approx(list(world.pose_of("r0")))
+    # the gripper as the Interbotix driver takes it: PWM, + open / - close, only on a change
+    grips = by_topic[topics.name("joint_single_command", "locobot1")]
+    assert grips and all(g.value.name == "gripper" for g in grips)
+    cmds = [g.value.cmd for g in grips]
+    assert set(cmds) <= {GRIPPER_PWM, -GRIPPER_PWM}
+    assert all(a != b for a, b in itertools.pairwise(cmds))
     static = by_topic["/tf_static"][0].value.transforms
     assert {t.child_frame_id for t in static} == {f"tag_{t.id}" for t in world.layout.tags}
 
@@ -142,6 +155,30 @@ def test_the_adaptability_events_and_the_sensor_report_are_recorded(tmp_path: Pa
     assert report["tick"] == notify["tick"] and len(report["agents"]) == notify["agents"]
     assert report["counts"]["area1"]["red"] == 0  # the reds were taken out of area1
     assert len(by_topic["/swarm/run"]) == 1  # once: every robot joined at tick 0
+
+
+def test_the_gripper_command_is_the_hardware_backends_pwm() -> None:
+    """The recorded gripper command is what RosRobot sends a real robot for the same opening
+    (its _send_gripper called with a stand-in writer: no DDS needed)."""
+    from types import SimpleNamespace
+
+    from pgswarm.hardware.ros_robot import RosRobot
+
+    assert GRIPPER_PWM == Safety().gripper_pwm == 250.0
+    closed, opened = GRIPPER_OPENING
+    for opening in (closed, 0.04, 0.5 * (closed + opened), 0.06, opened):
+        sent: list[tuple[str, float]] = []
+        fake = SimpleNamespace(
+            estopped=False,
+            safety=Safety(),
+            _single_w=SimpleNamespace(write=sent.append),
+            _T=SimpleNamespace(JointSingleCommand=lambda name, cmd: (name, cmd)),
+            sent={"grippers": 0},
+        )
+        RosRobot._send_gripper(fake, opening)  # type: ignore[arg-type]
+        assert sent == [("gripper", gripper_command(opening))]
+    assert gripper_command(opened) == 250.0 and gripper_command(closed) == -250.0
+    assert gripper_command(closed, pwm=885.0) == -885.0
 
 
 def test_bad_record_options_name_the_option() -> None:

@@ -51,6 +51,40 @@ def test_a_different_detector_is_caught_as_a_mismatch(camera_recording: Path) ->
     assert first and "detections" in (first[0] or "")
 
 
+def test_a_pipelines_recorded_state_is_restored_exactly() -> None:
+    """pipeline_config (what the recording holds) -> the replay's pipeline: the last odometry,
+    frame stamp, mean, covariance and pending (rejected) fixes come back, through JSON, and both
+    pipelines tick on identically."""
+    import json
+
+    from pgswarm.perception.pipeline import PerceptionPipeline
+    from pgswarm.perception.tag_map import TagMap
+    from pgswarm.robot import Odometry
+    from pgswarm.scenario import load_scenario
+    from pgswarm.telemetry.perception_tap import pipeline_config, tick_dict
+    from pgswarm.telemetry.replay import _pipeline
+
+    tag_map = TagMap.from_layout(load_scenario("brick_layering").layout("physical"))
+    original = PerceptionPipeline(tag_map, np.array([0.1, -0.2, 0.3]))
+    assert original.last_odometry is None and original.frame_stamp is None
+    original.tick(Odometry((0.0, 0.0, 0.0), (0.0, 0.0), 0.0), None)
+    original.tick(Odometry((0.05, 0.01, 0.02), (0.0, 0.0), 0.05), None)
+    assert not original.filter.update(np.array([3.0, 3.0, 2.0]))  # far away: pending
+    assert len(original.filter.pending) == 1
+    config = json.loads(json.dumps(pipeline_config(original)))
+    assert config["last_odom"] == [0.05, 0.01, 0.02] and config["frame_stamp"] is None
+    restored = _pipeline(config, tag_map)
+    assert np.array_equal(restored.last_odometry, original.last_odometry)
+    assert restored.frame_stamp is None
+    assert np.array_equal(restored.filter.mean, original.filter.mean)
+    assert np.array_equal(restored.filter.cov, original.filter.cov)
+    assert [p.tolist() for p in restored.filter.pending] == config["pending"]
+    odom = Odometry((0.12, 0.03, 0.05), (0.0, 0.0), 0.1)
+    assert tick_dict(restored.tick(odom, None)) == tick_dict(original.tick(odom, None))
+    original.filter.pending[0][0] = 99.0  # a copy: the filter's own is untouched
+    assert original.filter.pending[0][0] != 99.0
+
+
 def test_a_file_without_pipeline_ticks_is_refused(tmp_path: Path) -> None:
     from pgswarm.telemetry.writer import TelemetryWriter
 
