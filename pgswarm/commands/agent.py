@@ -16,8 +16,8 @@ robot's own images: real robots), ``oracle`` or ``truth`` (the ground truth a se
 publishes, with or without the fitted noise: the parity runs).
 
 ``--json FILE``: a summary (done, ticks, plan, replans, deliveries, token packet statistics,
-message sizes and rates, the tick's wall-time latency). ``--make-key FILE``: write a new
-random fleet key (mode 600) and exit.
+message sizes and rates, the tick's wall-time latency, the lock-step waits that timed out).
+``--make-key FILE``: write a new random fleet key (mode 600) and exit.
 """
 
 from __future__ import annotations
@@ -291,6 +291,7 @@ def run_agent(
     deliveries: list[dict[str, Any]] = []
     agent: Agent | None = None
     port: SecurePort | None = None
+    inbox: _LockstepInbox | None = None
     started = time.perf_counter()
     t_start = 0.0
     try:
@@ -337,14 +338,17 @@ def run_agent(
             return (float(x), float(y), float(yaw), ros.time())
 
         port = SecurePort(codec, transport, pose=my_pose)
-        if radio_range is not None:
-            port.accept = _within(my_pose, radio_range)
         agent_names = {r.namespace: r.name for r in fleet.robots.values()}
+        # Lock-step: the inbox applies the radio range when a packet is due (see its doc).
         inbox = (
-            _LockstepInbox(port, node, net.tick_topic, agent_names, entry.name)
+            _LockstepInbox(
+                port, node, net.tick_topic, agent_names, entry.name, radio_range=radio_range
+            )
             if net.use_sim_time
             else None
         )
+        if radio_range is not None and inbox is None:
+            port.accept = _within(my_pose, radio_range)
         read = 0
         done_at: float | None = None
         # From here on SIGINT / SIGTERM end the loop cleanly (before, they interrupt the
@@ -432,6 +436,7 @@ def run_agent(
         },
         "tick_latency_ms": _percentiles(latencies),
         "watchdog_stops": ros.watchdog_stops,
+        "lockstep_timeouts": 0 if inbox is None else inbox.timeouts,
         "estop_events": len(ros.estop_events),
         "commands_sent": dict(ros.sent),
     }
@@ -439,14 +444,23 @@ def run_agent(
 
 class _LockstepInbox:
     """The radio of a lock-step run, as the simulated radio plays it (a message sent at tick t
-    is received at tick t + 1, in the senders' order), so a run over DDS is the same run
-    whatever the timing of the processes.
+    is received at tick t + 1, in the senders' order, by the agents within range at tick t), so
+    a run over DDS is the same run whatever the timing of the processes.
 
     At each tick (:meth:`gather`, after the new /clock) it waits until it holds the previous
     tick's packet of every agent still in the lock-step (an agent whose tick reports on the
     tick topic reached the tick before), at most ``timeout`` [s wall] (well below the twin's
-    ``--tick-timeout``: an agent that died costs its peers one such wait); it hands the executive
-    the packets stamped before now (sorted by sender) and holds later ones for the next tick.
+    ``--tick-timeout``: an agent that died costs its peers one such wait; :attr:`timeouts`
+    counts the waits that ran out); it hands the executive the packets stamped before now
+    (sorted by sender) and holds later ones for the next tick.
+
+    radio_range: hear only packets whose sender's pose lies within this range [m] of this
+    agent's own pose *at the packet's stamp* (the pose it attached to its own packet of that
+    tick), decided when the packet is handed over (None: all). The decision must not be made
+    on arrival: a faster peer's packet of tick t can arrive while this agent still gathers
+    tick t (``SecurePort.accept`` would judge it against this agent's pose of tick t, a tick
+    earlier than when it is due), so a packet near the range's edge would be heard or not
+    depending on the processes' timing.
     """
 
     def __init__(
@@ -457,16 +471,22 @@ class _LockstepInbox:
         names: dict[str, str],
         me: str,
         timeout: float = 0.25,
+        radio_range: float | None = None,
     ):
         self.port = port
         self.names = names
         self.me = me
         self.timeout = timeout
+        self.radio_range = radio_range
+        self.timeouts = 0
+        """Gathers that stopped waiting for a peer's packet after ``timeout`` (0 in a healthy
+        lock-step: each one may hand a packet a tick late)."""
         self._reader = node.reader("/" + tick_topic, "pgswarm_msgs/msg/Tick", depth=0)
         self._held: list[Any] = []
         self._ready: list[Any] = []
         self._reported: dict[str, float] = {}
         self._newest: dict[str, float] = {}
+        self._mine: list[tuple[float, float, float]] = []  # (stamp [s], x, y [m]) sent lately
 
     def gather(self, now: float, dt: float) -> list[tuple[str, tuple[float, float, float, float]]]:
         """Collect the packets due at ``now`` [s]; returns (sender, pose) of each, in order."""
@@ -491,17 +511,39 @@ class _LockstepInbox:
                 for n, s in self._reported.items()
                 if s >= previous - dt - eps and self._newest.get(n, -math.inf) < previous - eps
             ]
-            if not waiting or time.monotonic() > deadline:
+            if not waiting:
+                break
+            if time.monotonic() > deadline:
+                self.timeouts += 1
                 break
             time.sleep(0.0002)
         due = [p for p in self._held if p.pose is None or p.pose[3] < now - eps]
         self._held = [p for p in self._held if not (p.pose is None or p.pose[3] < now - eps)]
+        if self.radio_range is not None:
+            due = [p for p in due if self._in_range(p.pose)]
+        self._mine = [m for m in self._mine if m[0] >= previous - dt - eps]
         due.sort(key=lambda p: (p.sender, p.counter))
         self._ready = [p.message for p in due]
         return [(p.sender, p.pose) for p in due if p.pose is not None]
 
+    def _in_range(self, pose: tuple[float, float, float, float] | None) -> bool:
+        """Whether a sender at ``pose`` (x, y, yaw, stamp) was within range of this agent at
+        that stamp (this agent's pose then; its current one if it sent nothing then)."""
+        if self.radio_range is None:
+            return True
+        if pose is None:
+            return False  # no pose, no range: as ``_within``
+        here = next((m[1:] for m in self._mine if abs(m[0] - pose[3]) < 1e-6), None)
+        if here is None:
+            x, y = self.port.pose()[:2] if self.port.pose is not None else (math.nan, math.nan)
+            here = (x, y)
+        return math.hypot(pose[0] - here[0], pose[1] - here[1]) <= self.radio_range
+
     def send(self, msg: Any) -> None:
         self.port.send(msg)
+        if self.port.pose is not None:
+            x, y, _yaw, stamp = self.port.pose()
+            self._mine.append((float(stamp), float(x), float(y)))
 
     def receive(self) -> list[Any]:
         out, self._ready = self._ready, []

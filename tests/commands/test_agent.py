@@ -1,10 +1,12 @@
 """`pgswarm agent` processes against `pgswarm twin serve`, talking only over loopback DDS.
 
 Default suite: one robot for 200 control ticks over DDS drives the same trajectory as the
-in-process twin run of the same seed (lock-step, oracle perception, same seeds). Slow: the
-parity run (serve + 2 agent processes complete Brick Layering with one brick per row, as the
-in-process run of the same seed does) and a run where one agent process is killed mid-run and
-the other finishes the mission. Also: a fleet without the key refuses to start.
+in-process twin run of the same seed (lock-step, oracle perception, same seeds); the lock-step
+inbox hears the same packets whatever their arrival timing. Slow: the parity runs (the same seed
+twice over DDS, each process with another PYTHONHASHSEED, is the same run tick for tick; serve +
+2 agent processes complete Brick Layering with one brick per row at a rate like the in-process
+runs' over seeds 0-2) and a run where one agent process is killed mid-run and the other finishes
+the mission. Also: a fleet without the key refuses to start.
 """
 
 from __future__ import annotations
@@ -17,12 +19,14 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
 
 from pgswarm.cli import main
-from pgswarm.comms.secure import write_key
+from pgswarm.commands.agent import _LockstepInbox
+from pgswarm.comms.secure import Packet, write_key
 from pgswarm.runner import RunOptions, run
 
 HARDWARE = Path(__file__).resolve().parents[2] / "hardware"
@@ -47,7 +51,9 @@ def _fleet(tmp_path: Path, domain: int) -> Path:
     return path
 
 
-def _serve(tmp_path: Path, domain: int, agents: int, *extra: str) -> subprocess.Popen[bytes]:
+def _serve(
+    tmp_path: Path, domain: int, agents: int, *extra: str, hash_seed: str | None = None
+) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
         [
             *CLI,
@@ -66,11 +72,17 @@ def _serve(tmp_path: Path, domain: int, agents: int, *extra: str) -> subprocess.
             "--quiet",
             *extra,
         ],
-        env=ENV,
+        env=_env(hash_seed),
     )
 
 
-def _agent(fleet: Path, tmp_path: Path, robot: str, *extra: str) -> subprocess.Popen[bytes]:
+def _env(hash_seed: str | None) -> dict[str, str]:
+    return ENV if hash_seed is None else {**ENV, "PYTHONHASHSEED": hash_seed}
+
+
+def _agent(
+    fleet: Path, tmp_path: Path, robot: str, *extra: str, hash_seed: str | None = None
+) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
         [
             *CLI,
@@ -86,7 +98,7 @@ def _agent(fleet: Path, tmp_path: Path, robot: str, *extra: str) -> subprocess.P
             "--quiet",
             *extra,
         ],
-        env=ENV,
+        env=_env(hash_seed),
     )
 
 
@@ -157,36 +169,158 @@ def test_make_key_and_fleet_checks_before_any_dds(
     assert main(["agent", "--robot", "locobot1"]) == 1  # no fleet file
 
 
+class _NoTicks:
+    """A DDS node stand-in whose tick topic stays silent (no peer to wait for)."""
+
+    def reader(self, *_args: object, **_kw: object) -> _NoTicks:
+        return self
+
+    def take(self, N: int = 256) -> list[object]:  # N: cyclonedds' keyword
+        return []
+
+
+class _Port:
+    """A SecurePort stand-in: packets arrive when the test says, the pose is set by the test."""
+
+    def __init__(self) -> None:
+        self.here = (0.0, 0.0)
+        self.now = 0.0
+        self.arriving: list[Packet] = []
+        self.poses: dict[str, tuple[float, float, float, float]] = {}
+        self.sent: list[object] = []
+
+    def pose(self) -> tuple[float, float, float, float]:
+        return (*self.here, 0.0, self.now)
+
+    def receive_packets(self) -> list[Packet]:
+        out, self.arriving = self.arriving, []
+        for p in out:
+            assert p.pose is not None
+            self.poses[p.sender] = p.pose
+        return out
+
+    def send(self, msg: object) -> None:
+        self.sent.append(msg)
+
+
+def _heard(early: bool) -> list[list[str]]:
+    """Ticks t0 = 1.0 s and t1 = 1.05 s of an agent that moves from (0, 0) to (0.3, 0) between
+    them; three peers' packets stamped t0 arrive during its gather of t0 (``early``: the peers
+    ran ahead, as DDS timing allows) or of t1. Returns the messages handed over at each tick."""
+    port = _Port()
+    inbox = _LockstepInbox(port, _NoTicks(), "pgswarm/tick", {}, "locobot1", radio_range=1.0)
+    t0, t1 = 1.0, 1.05
+    packets = [  # (x, y) at t0: 0.95 m away at t0, 1.25 m at t1 | 1.2 m, then 0.9 m | 0.5 m
+        Packet("locobot3", 5, "near", (-0.95, 0.0, 0.0, t0)),
+        Packet("locobot2", 9, "far", (1.2, 0.0, 0.0, t0)),
+        Packet("locobot0", 2, "close", (0.0, 0.5, 0.0, t0)),
+    ]
+    handed = []
+    port.now = t0
+    if early:
+        port.arriving = list(packets)
+    inbox.gather(t0, 0.05)
+    handed.append(inbox.receive())
+    inbox.send("mine at t0")  # the agent's tick: its own packet, with its pose of t0
+    port.here, port.now = (0.3, 0.0), t1
+    if not early:
+        port.arriving = list(packets)
+    inbox.gather(t1, 0.05)
+    handed.append(inbox.receive())
+    assert port.sent == ["mine at t0"] and inbox.timeouts == 0
+    return handed  # type: ignore[return-value]
+
+
+def test_lockstep_inbox_hears_the_same_whatever_the_packets_timing():
+    """The cause of the DDS parity runs that differed (3,497 vs 3,303 ticks): the radio range
+    was judged when a packet arrived, against the receiver's pose of that moment, and a peer's
+    packet of tick t arrives either while the receiver still gathers tick t or at tick t + 1.
+    Now the range is judged when the packet is due, between the two agents' poses of the
+    packet's tick (as the in-process radio: both positions of one tick), so it is the same."""
+    on_time, early = _heard(early=False), _heard(early=True)
+    assert on_time == early
+    # Nothing of tick t0 before t1; then the peers in range at t0, in sender order.
+    assert on_time == [[], ["close", "near"]]
+
+
+def _dds_run(
+    out: Path, offset: int, seed: int, hash_seeds: tuple[str, str, str]
+) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Serve + 2 agent processes (radio range 1 m) of ``seed`` on DDS domain ``_domain(offset)``
+    until all are done; ``hash_seeds``: the PYTHONHASHSEED of the server and of each agent
+    process. Returns the server's and the agents' summaries."""
+    out.mkdir()
+    domain = _domain(offset)
+    fleet = _fleet(out, domain)
+    s = str(seed)
+    server = _serve(out, domain, 2, "--exit-when-done", "--seed", s, hash_seed=hash_seeds[0])
+    agents = [
+        _agent(fleet, out, f"locobot{i}", "--radio-range", "1.0", "--seed", s, hash_seed=h)
+        for i, h in ((1, hash_seeds[1]), (2, hash_seeds[2]))
+    ]
+    assert _finish([server, *agents], timeout=600) == [0, 0, 0]
+    served = json.loads((out / "serve.json").read_text())
+    results = [json.loads((out / f"locobot{i}.json").read_text()) for i in (1, 2)]
+    return served, results
+
+
+# What of an agent's summary is the run itself (not wall-clock figures).
+_SAME_RUN = ("done", "ticks", "time", "plan", "epoch", "replans", "deliveries", "outcome")
+
+
 @pytest.mark.slow
 def test_parity_two_agent_processes_complete_as_in_process(tmp_path: Path):
-    """Serve + 2 agent processes on loopback complete Brick Layering (one brick per row) like the
-    in-process twin run of the same seed: both complete, the same bricks in the same rows; time
-    within a factor of 2 (the runs differ in the neighbour poses and the bumper, and a small
-    difference grows as between seeds: the in-process twin took 3853-6122 ticks over seeds
-    0-2). A second run over DDS is the same run, tick for tick (the lock-step and its inbox)."""
-    runs = []
-    for k in (0, 1):
-        domain = _domain(3 + k)
-        out = tmp_path / f"run{k}"
-        out.mkdir()
-        fleet = _fleet(out, domain)
-        server = _serve(out, domain, 2, "--exit-when-done")
-        agents = [_agent(fleet, out, f"locobot{i}", "--radio-range", "1.0") for i in (1, 2)]
-        assert _finish([server, *agents], timeout=600) == [0, 0, 0]
-        served = json.loads((out / "serve.json").read_text())
-        results = [json.loads((out / f"locobot{i}.json").read_text()) for i in (1, 2)]
-        runs.append((served, results))
-    (served, results), (again, again_results) = runs
+    """Serve + 2 agent processes on loopback, lock-stepped, against the in-process twin runs.
+
+    1. The same seed twice over DDS, every process with another PYTHONHASHSEED: the same run,
+       tick for tick (ticks, final poses to the micrometre, every delivery's tick, plans,
+       replans), and no lock-step wait ran out (a late packet would be heard a tick late).
+    2. Seeds 0-2 over DDS against in-process: compared as rates, not seed by seed. One seed's
+       outcome is one draw (the two differ in the neighbour poses: packets of estimates versus
+       the world's truth, and in the bumper, and a small difference grows as between seeds),
+       and seed 0 in-process currently ends goal_not_held (a known twin weakness, a wrong brick
+       left in a row; over DDS seed 0 completes). Both complete at least 2 of the 3; on the
+       seeds both complete, the same bricks in the same rows and time within a factor of 2.
+       Measured when this was written (the twin's code moves these): DDS 3,497 / 4,717 / 4,760
+       ticks for seeds 0 / 1 / 2, all complete; in-process goal_not_held (7,139) / 7,803 /
+       3,889.
+    """
+    seeds = (0, 1, 2)
+    dds = {k: _dds_run(tmp_path / f"seed{k}", 10 + k, k, ("11", "12", "13")) for k in seeds}
+    again, again_results = _dds_run(tmp_path / "seed0-again", 20, 0, ("21", "22", "23"))
+    served, results = dds[0]
+    print("DDS ticks", {k: v[0]["ticks"] for k, v in dds.items()}, "again", again["ticks"])
     assert again["ticks"] == served["ticks"] and again["robot_poses"] == served["robot_poses"]
-    assert [r["deliveries"] for r in again_results] == [r["deliveries"] for r in results]
-    local = run(RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=0))
-    assert local.completed
-    assert served["area_counts"] == local.area_counts
-    assert all(r["done"] for r in results) and served["stopped"] == "all agents done"
-    assert 0.5 <= results[0]["ticks"] / local.ticks <= 2.0
-    assert sum(r["deliveries_total"] for r in results) >= 3
-    for r in results:
-        assert r["packets"]["dropped"] == 0
+    assert again["area_counts"] == served["area_counts"]
+    for r, r2 in zip(results, again_results, strict=True):
+        assert {k: r[k] for k in _SAME_RUN} == {k: r2[k] for k in _SAME_RUN}
+    for served_k, results_k in [*dds.values(), (again, again_results)]:
+        assert served_k["stopped"] == "all agents done"
+        for r in results_k:
+            assert r["lockstep_timeouts"] == 0 and r["watchdog_stops"] == 0
+            assert r["packets"]["dropped"] == 0 and r["packets"]["by_reason"]["forged"] == 0
+
+    goal = {
+        "area1": {"red": 1},
+        "area2": {"yellow": 1},
+        "area3": {"green": 1},
+        "area4": {"white": 1},
+    }
+    local = {
+        k: run(RunOptions("brick_layering", world="twin", agents=2, bricks_per_area=1, seed=k))
+        for k in seeds
+    }
+    print("in-process", {k: (r.outcome, r.ticks) for k, r in local.items()})
+    dds_done = [k for k in seeds if all(r["done"] for r in dds[k][1])]
+    local_done = [k for k in seeds if local[k].completed]
+    assert all(dds[k][0]["area_counts"] == goal for k in dds_done)
+    assert len(dds_done) >= 2 and len(local_done) >= 2
+    both = [k for k in seeds if k in dds_done and k in local_done]
+    assert both
+    for k in both:
+        assert dds[k][0]["area_counts"] == local[k].area_counts
+        assert 0.5 <= dds[k][0]["ticks"] / local[k].ticks <= 2.0
+        assert sum(r["deliveries_total"] for r in dds[k][1]) >= 3
 
 
 @pytest.mark.slow

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 import struct
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -248,3 +250,43 @@ def test_an_agent_without_the_key_cannot_inject_a_token():
     assert victim.receive() == []
     assert victim.codec.stats["forged"] == 1 and victim.codec.stats["replayed"] == 2
     assert victim.codec.stats["own"] == 0 and friend.sent == 1
+
+
+_SAME_BYTES = """
+import hashlib
+from pgswarm.comms.secure import SecureCodec
+from pgswarm.executive.epochs import child_epoch, root_epoch
+from pgswarm.executive.gossip import Message
+from pgswarm.executive.tokens import Token, TokenSet
+from pgswarm.planning import Atom
+
+state = frozenset(Atom(f"area{i % 4}-contains", (f"brick{i}",)) for i in range(40))
+root = root_epoch(state)
+inherit = [f"(fill-area{i} red-brick)" for i in range(12)]
+child = child_epoch(root, frozenset(sorted(state)[:25]), inherit, 5, 9)
+tokens = tuple(Token(f"locobot{i % 3}", i, child.id, inherit[i % 12]) for i in range(0, 30, 2))
+held = TokenSet(tokens)
+msg = Message("locobot1", (child, root), held.digest(), tokens[:8], None, held.version,
+              held.fingerprint)
+key = bytes(range(32))
+packet = SecureCodec(key, "locobot1", counter_start=7).encode(msg, (0.5, -0.25, 1.0, 3.0))
+got = SecureCodec(key, "locobot2").decode(packet)
+again = SecureCodec(key, "locobot1", counter_start=7).encode(got.message, got.pose)
+print(hashlib.sha256(packet).hexdigest(), again == packet)
+"""
+
+
+def test_packets_are_the_same_bytes_whatever_the_hash_seed():
+    """Agent processes get different PYTHONHASHSEEDs, so a frozenset of atoms or action texts
+    iterates in a different order in each: the encoding must sort them (and a decoded message,
+    re-encoded, must give the same bytes), or a receiver's view would depend on the seeds."""
+    outputs = set()
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        out = subprocess.run(
+            [sys.executable, "-c", _SAME_BYTES], env=env, capture_output=True, text=True
+        )
+        assert out.returncode == 0, out.stderr
+        outputs.add(out.stdout.strip())
+    assert len(outputs) == 1, outputs
+    assert outputs.pop().endswith(" True")  # the round trip re-encodes to the same bytes
