@@ -28,12 +28,16 @@ is their one short grammar (``pgswarm run --help`` prints it); in more detail:
     Add N new agents (late joiners, in the field) or remove N random agents at tick T.
 
 A joining agent's robot is new to the run, with an id never used before (the flat world places
-it at a free spot of the field; the twin brings in a spare robot, built parked outside the
-arena, at an entry point by the south wall: see :mod:`pgswarm.sim.twin_world`). The run's
-events record where each joined (``"joined": [{"id": ..., "at": [x, y]}]``). The twin is built
-with as many spares as the run's events might need (:func:`spares_needed`), at most
-:data:`pgswarm.sim.twin_world.MAX_SPARES`; an add the world cannot honour (no spare left) is
-skipped and recorded (``"refused": "no spare robot"``), never silently.
+it at a free spot of the field; the twin brings in a robot from its garage outside the arena,
+which drives in through a gate in the east wall before its agent starts ticking: see
+:mod:`pgswarm.sim.twin_world`). The run's events record where each joined (``"joined": [{"id":
+..., "at": [x, y]}]``: the twin's garage slot), which agents were removed (``"removed": [...]``)
+and, in the twin, when each joiner was inside (``"entered"``) and every operator act and gate
+move (``"operator"``). A removed twin robot goes back to the garage and can join again (under a
+new id), so the twin is built with the most robots the events may hold at once beyond the start
+(churn's HI plus every ``agents+N``, at most :data:`pgswarm.sim.twin_world.MAX_SPARES`: more is
+refused before the run); an add the world cannot honour (no robot in the garage) is skipped and
+recorded (``"refused": "no spare robot"``), never silently.
 
 A removed robot's agent is stopped first (its behaviour halts the robot), and its carried brick
 is put back in the field (as an operator would).
@@ -260,6 +264,30 @@ def spares_needed(events: Sequence[Event], max_ticks: int) -> int:
         elif isinstance(e, ChurnEvent):
             total += ((max_ticks - 1) // e.period) * (e.hi // 2 if e.double else 1)
     return total
+
+
+def _twin_spares(events: Sequence[Event], start: int, adds: int) -> int:
+    """Spare robots the twin is built with for a run of ``start`` robots: a removed robot goes
+    back to the twin's garage and can join again, so the most robots the events may hold at once
+    beyond ``start`` (churn's HI, plus every ``agents+N``), and never more than ``adds`` (the
+    adds the events may make at all).
+
+    Raises:
+        ConfigError (key ``--events``): more than the twin's MAX_SPARES would be needed.
+    """
+    from pgswarm.sim.twin_world import MAX_SPARES  # imports MuJoCo: twin only
+
+    churn_hi = max((e.hi for e in events if isinstance(e, ChurnEvent)), default=start)
+    plus = sum(e.delta for e in events if isinstance(e, CountEvent) and e.delta > 0)
+    need = min(adds, max(0, max(start, churn_hi) + plus - start))
+    if need > MAX_SPARES:
+        raise ConfigError(
+            f"the twin holds at most {start + MAX_SPARES} robots with {start} at the start "
+            f"({MAX_SPARES} spares); the events may need {start + need}: churn HI (plus "
+            f"agents+N) must be at most {start + MAX_SPARES}",
+            key="--events",
+        )
+    return need
 
 
 # --------------------------------------------------------------------------------- options
@@ -537,11 +565,15 @@ class _Swarm:
         """Replans so far, summed over every agent that ran (removed ones included)."""
         return self.retired_replans + sum(a.replans for a in self.agents.values())
 
-    def remove_random(self, n: int) -> None:
-        """Remove n agents (at most all), each drawn uniformly from those in the run."""
+    def remove_random(self, n: int) -> list[str]:
+        """Remove n agents (at most all), each drawn uniformly from those in the run; returns
+        their ids."""
+        removed = []
         for _ in range(min(n, len(self.agents))):
             ids = list(self.agents)
-            self.remove(ids[int(self.rng.integers(len(ids)))])
+            removed.append(ids[int(self.rng.integers(len(ids)))])
+            self.remove(removed[-1])
+        return removed
 
 
 # ----------------------------------------------------------------------------- event hooks
@@ -588,7 +620,7 @@ class _Churn(EventHook):
             if refused is not None:
                 record["refused"] = refused
         elif target < n:
-            swarm.remove_random(n - target)
+            record["removed"] = swarm.remove_random(n - target)
         record["agents"] = len(swarm.agents)
         run.applied.append(record)
 
@@ -609,9 +641,50 @@ class _Counts(EventHook):
                 if refused is not None:
                     record["refused"] = refused
             else:
-                run.swarm.remove_random(-delta)
+                record["removed"] = run.swarm.remove_random(-delta)
             record["agents"] = len(run.swarm.agents)
             run.applied.append(record)
+
+
+class _Entering(EventHook):
+    """The twin's joining robots drive in before their agents start (the loop ticks no agent
+    while :attr:`pgswarm.sim.twin_world.TwinWorld.entering` holds its robot): records
+    ``{"kind": "entered", "tick": ..., "id": ..., "at": [x, y]}`` once each is inside, and
+    copies the world's operator acts and gate moves (its ``acts``) as ``{"kind": "operator",
+    "tick": ..., "act": ..., ...}``."""
+
+    def __init__(self) -> None:
+        self.pending: set[str] = set()
+        self.acts_seen = 0
+
+    def before_tick(self, run: _Run, now: int) -> None:
+        acts: list[dict[str, Any]] = getattr(run.world, "acts", [])
+        for act in acts[self.acts_seen :]:
+            run.applied.append({"kind": "operator", **act})
+        self.acts_seen = len(acts)
+        entering = _entering(run.world)
+        for robot_id in sorted(self.pending - set(entering)):
+            if robot_id in run.swarm.agents:
+                x, y = run.world.positions()[robot_id]
+                run.applied.append(
+                    {
+                        "kind": "entered",
+                        "tick": now,
+                        "id": robot_id,
+                        "at": [round(x, 3), round(y, 3)],
+                    }
+                )
+        self.pending = set(entering)
+
+    def after_run(self, run: _Run, ticks: int) -> None:
+        self.before_tick(run, ticks)
+
+
+def _entering(world: World) -> Mapping[str, object]:
+    """Robots of ``world`` still driving in (the twin's :attr:`entering`; other worlds' robots
+    join at once)."""
+    entering: Mapping[str, object] = getattr(world, "entering", {})
+    return entering
 
 
 @dataclass
@@ -876,7 +949,10 @@ def build(opts: RunOptions) -> _Run:
         for e in removes
     ]
     world_seed = int(np.random.SeedSequence([opts.seed, 0]).generate_state(1)[0])
-    world = _make_world(opts, layout, n_agents, world_seed, spares_needed(events, opts.max_ticks))
+    spares = spares_needed(events, opts.max_ticks)
+    if opts.world == "twin":
+        spares = _twin_spares(events, n_agents, spares)
+    world = _make_world(opts, layout, n_agents, world_seed, spares)
     if not world.can_add_robots and any(_adds(e) for e in events):
         raise ConfigError(
             f"the {opts.world} world cannot add agents during a run (churn, agents+N); use "
@@ -894,6 +970,8 @@ def build(opts: RunOptions) -> _Run:
     counts = [e for e in events if isinstance(e, CountEvent)]
     if counts:
         hooks.append(_Counts(counts))
+    if spares and opts.world == "twin":
+        hooks.insert(0, _Entering())
     length = opts.period or (churn.period if churn is not None else DEFAULT_PERIOD)
     periods = _Periods(length, len(swarm.agents))
     hooks.append(periods)
@@ -976,8 +1054,10 @@ def loop(run: _Run, progress: Callable[[ProgressInfo], None] | None = None) -> t
                 hook.before_tick(run, now)
             if not swarm.agents:
                 return "no_agents", now + 1
+            entering = _entering(world)
             for agent_id, agent in swarm.agents.items():
-                agent.tick(radio.port(agent_id), now)
+                if agent_id not in entering:  # a twin robot still driving in waits to start
+                    agent.tick(radio.port(agent_id), now)
             world.step()
             radio.deliver(world.positions(), now)
             if progress is not None and now % 100 == 0:

@@ -298,14 +298,16 @@ def test_spares_needed_counts_every_add_the_events_may_make() -> None:
 
 
 def test_twin_run_with_a_robot_that_joins_adopts_the_epoch_and_delivers() -> None:
-    """agents+1 in the twin: a spare LoCoBot enters by the south wall at tick 10, takes up the
-    swarm's epoch from its tokens and lays bricks (about 30 s wall)."""
+    """agents+1 in the twin: a LoCoBot from the garage outside the arena is called at tick 10,
+    drives in through the east gate (its agent waits until it is inside), takes up the swarm's
+    epoch from its tokens and lays bricks (two per row: with one, the two robots inside often
+    lay all four before it gets one)."""
     opts = RunOptions(
         "brick_layering",
         world="twin",
         layout="physical",
         agents=2,
-        bricks_per_area=1,
+        bricks_per_area=2,
         perception="truth",
         events=("agents+1@tick10",),
         max_ticks=20_000,
@@ -315,9 +317,15 @@ def test_twin_run_with_a_robot_that_joins_adopts_the_epoch_and_delivers() -> Non
     joined = result.events[0]
     assert joined["kind"] == "agents" and joined["tick"] == 10 and joined["agents"] == 3
     assert [j["id"] for j in joined["joined"]] == ["r2"] and "refused" not in joined
-    x, y = joined["joined"][0]["at"]
     world = result.world_state
-    assert world is not None and bool(world.layout.field.contains((x, y)))
+    assert world is not None
+    half_x, half_y = (v / 2 for v in world.layout.arena)
+    gx, gy = joined["joined"][0]["at"]  # its garage slot: outside the arena
+    assert abs(gx) > half_x or abs(gy) > half_y
+    entered = [e for e in result.events if e["kind"] == "entered"]
+    assert [e["id"] for e in entered] == ["r2"] and entered[0]["tick"] > 10
+    x, y = entered[0]["at"]
+    assert abs(x) < half_x and abs(y) < half_y  # inside when its agent starts
     kinds = [e["kind"] for e in result.log if e["agent"] == "r2"]
     assert "adopt" in kinds, kinds  # it took the swarm's epoch from the others' tokens
     assert result.agreement["agreed"] and result.agreement["agents"] == 3
@@ -325,12 +333,10 @@ def test_twin_run_with_a_robot_that_joins_adopts_the_epoch_and_delivers() -> Non
     assert into_areas, f"r2 laid no brick: {world.deliveries}"
 
 
-def test_twin_churn_runs_and_records_the_adds_it_refused(monkeypatch: pytest.MonkeyPatch) -> None:
-    """churn in the twin with two spares (MAX_SPARES patched down from 16): both join, with
-    fresh ids, and the add after them is refused and recorded."""
-    from pgswarm.sim import twin_world
-
-    monkeypatch.setattr(twin_world, "MAX_SPARES", 2)
+def test_twin_churn_reuses_garage_robots_under_fresh_ids() -> None:
+    """churn in 1..3 in the twin, from one robot: the twin holds 3 robots (2 in the garage);
+    a removed robot goes back to the garage and joins again under a fresh id, so no add is
+    refused; every removal is recorded and the count stays within 1..3."""
     opts = RunOptions(
         "brick_layering",
         world="twin",
@@ -346,13 +352,14 @@ def test_twin_churn_runs_and_records_the_adds_it_refused(monkeypatch: pytest.Mon
     churns = [e for e in result.events if e["kind"] == "churn"]
     assert [e["tick"] for e in churns] == [400, 800, 1200, 1600, 2000]
     joined = [j["id"] for e in churns for j in e.get("joined", [])]
-    assert joined == ["r1", "r2"]  # fresh ids, never r0's
-    refused = [e for e in churns if "refused" in e]
-    assert refused and all(e["refused"] == "no spare robot" for e in refused)
-    assert all(e["joined"] == [] for e in refused)
+    assert joined and "r0" not in joined and len(set(joined)) == len(joined)  # fresh ids
+    assert not any("refused" in e for e in churns)
+    removed = [r for e in churns for r in e.get("removed", [])]
+    assert len(set(removed)) == len(removed)
+    assert all(1 <= e["agents"] <= 3 for e in churns)
     assert [r["agents"] for r in result.periods] == [1] + [e["agents"] for e in churns]
     world = result.world_state
-    assert world is not None and not world.can_add_robots
+    assert world is not None and world.can_add_robots
 
 
 def test_two_walls_completes_with_two_groups() -> None:

@@ -9,6 +9,13 @@ Names in the spec: geoms ``floor``, ``wall_north``, ``wall_east``, ``wall_south`
 ``tag_<id>`` (visual plane, texture and material ``tag_<id>`` too), ``field``, ``field_tape_<i>``,
 ``area_<name>``, ``sensor``; camera ``overview``. Walls stand outside the arena rectangle: their
 inner faces lie on the layout's arena boundary, where the layout puts its tag centres.
+
+Entry gate (``ArenaOptions.gate``, only for twins with robots that may join; None: no gate, the
+arena exactly as without the option): the east wall has a gap (centre y, width) closed by a
+gate, a wall-class box on a mocap body ``gate`` (geom ``gate``). The gate is kinematic: it opens
+by sinking straight down into the floor and closes by rising (the world moves it a little every
+control period, :data:`GATE_SPEED`), so it never pushes anything sideways. The east wall is then
+two boxes, ``wall_east`` (south of the gap) and ``wall_east_north``.
 """
 
 from __future__ import annotations
@@ -25,13 +32,22 @@ from pgswarm.errors import ConfigError
 from pgswarm.scenario import Layout
 from pgswarm.sim.tags import TAG_CELLS, tag_frame, tag_image
 
-__all__ = ["ARENA_XML", "ArenaOptions", "arena_spec", "validate_layout"]
+__all__ = [
+    "ARENA_XML",
+    "GATE_SPEED",
+    "ArenaOptions",
+    "arena_spec",
+    "gate_clear_of_tags",
+    "validate_layout",
+]
 
 ARENA_XML = asset_dir("models") / "arena" / "arena.xml"
 
 _TAG_STANDOFF = 0.0005  # tag plane in front of the wall face [m], against z-fighting
 _FILL_TOP = 0.0004  # top of the field / area fills above the floor [m]
 _TAPE_TOP = 0.0008  # top of the field tape above the floor [m]
+GATE_SPEED = 0.6
+"""How fast the entry gate sinks or rises [m/s] (a 0.3 m wall opens in 0.5 s)."""
 
 
 @dataclass(frozen=True)
@@ -51,6 +67,8 @@ class ArenaOptions:
     tag_quiet_cells: int = 1
     overview_fovy: float = 45.0
     overview_elevation: float = 60.0
+    gate: tuple[float, float] | None = None
+    """Entry gate in the east wall: (centre y [m], width [m]) of its gap; None: no gate."""
 
 
 def validate_layout(layout: Layout, source: str | Path | None = None) -> None:
@@ -146,10 +164,45 @@ def _add_walls(spec: mujoco.MjSpec, layout: Layout, options: ArenaOptions) -> No
         "south": ([0, -ay / 2 - t / 2, h / 2], [ax / 2 + t, t / 2, h / 2]),
         "west": ([-ax / 2 - t / 2, 0, h / 2], [t / 2, ay / 2, h / 2]),
     }
+    if options.gate is not None:
+        gy, gw = options.gate
+        south, north = -ay / 2, ay / 2
+        lo, hi = gy - gw / 2, gy + gw / 2
+        if not south < lo < hi < north:
+            raise ConfigError(
+                f"entry gate y {lo:.3f}..{hi:.3f} m does not fit the east wall "
+                f"({south:.3f}..{north:.3f} m)",
+                key="gate",
+            )
+        x = ax / 2 + t / 2
+        del boxes["east"]
+        boxes["east"] = ([x, (south + lo) / 2, h / 2], [t / 2, (lo - south) / 2, h / 2])
+        boxes["east_north"] = ([x, (hi + north) / 2, h / 2], [t / 2, (north - hi) / 2, h / 2])
+        body = spec.worldbody.add_body(name="gate", mocap=True, pos=[x, gy, h / 2])
+        body.add_geom(
+            name="gate",
+            default=wall,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[t / 2, gw / 2 - 0.001, h / 2],
+            rgba=[0.75, 0.62, 0.30, 1],
+        )
     for side, (pos, half) in boxes.items():
         spec.worldbody.add_geom(
             name=f"wall_{side}", default=wall, type=mujoco.mjtGeom.mjGEOM_BOX, pos=pos, size=half
         )
+
+
+def gate_clear_of_tags(layout: Layout, gate: tuple[float, float]) -> str | None:
+    """None if no tag of ``layout`` on the east wall overlaps the gate's gap ``gate`` (centre
+    y, width [m]); else which tag does."""
+    lo, hi = gate[0] - gate[1] / 2, gate[0] + gate[1] / 2
+    for tag in layout.tags:
+        if round(tag.facing[0], 9) != -1.0:
+            continue
+        outer = tag.size * (TAG_CELLS + 2) / TAG_CELLS / 2
+        if tag.position[1] + outer > lo and tag.position[1] - outer < hi:
+            return f"tag {tag.id} (y {tag.position[1]:g} m, half-width {outer:.3f} m)"
+    return None
 
 
 def _add_markings(spec: mujoco.MjSpec, layout: Layout, options: ArenaOptions) -> None:

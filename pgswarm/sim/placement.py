@@ -7,9 +7,10 @@ order given, each with a uniformly random yaw. An attempt that gets stuck starts
 times) with the generator's next draws. Only ``numpy.random.Generator(PCG64(seed))`` draws
 are used, in a fixed order, so a seed gives the same placement on every machine.
 
-Spare robots (robots that may join a running twin) are not placed in the field: :func:`park`
-lines them up outside the arena, south of its south wall, with no random draws (a placement
-with spares draws exactly what the same placement without them draws).
+Spare robots (robots that may join a running twin) are not placed in the field: they stand in
+the garage (:class:`Garage`, :func:`garage`), a row of slots outside the arena east of its
+east wall, with a lane between the row and the wall that leads to the entry gate; no random
+draws (a placement with spares draws exactly what the same placement without them draws).
 """
 
 from __future__ import annotations
@@ -22,15 +23,86 @@ import numpy as np
 from pgswarm.errors import ConfigError
 from pgswarm.scenario import Region
 
-__all__ = ["PARK_GAP", "PARK_SPACING", "Placement", "park", "place"]
+__all__ = ["Garage", "Placement", "garage", "place"]
 
 _TRIES_PER_OBJECT = 500
 _RESTARTS = 50
-PARK_GAP = 2.0
-"""Parked spares stand this far [m] south of the arena's south wall (out of the robots' way,
-and well beyond the 0.3 m high wall for their cameras)."""
-PARK_SPACING = 0.6
-"""Centre distance of neighbouring parked spares [m] (LoCoBot footprint 0.36 m across)."""
+GARAGE_LANE_GAP = 0.07
+"""Gap [m] between a robot driving along the garage lane and the east wall's outer face."""
+GARAGE_ROW_GAP = 0.1
+"""Gap [m] between a robot in the lane and the robots standing in the garage row."""
+GARAGE_SLOT_GAP = 0.12
+"""Gap [m] between neighbouring garage slots' footprints."""
+GATE_PLAY = 0.08
+"""Play [m] on each side of a robot's footprint in the entry gate's gap."""
+THRESHOLD_GAP = 0.1
+"""A robot that entered stops this far [m] inside the east wall (footprint edge to wall)."""
+
+
+@dataclass(frozen=True)
+class Garage:
+    """Where spare robots wait outside the arena, and the way in (world frame, metres).
+
+    slots: (S, 3) x, y [m], yaw [rad] (facing west, toward the arena) of the garage slots, one
+    row east of the east wall, nearest the gate first; lane_x: x of the lane between the row
+    and the wall; gate: (centre y, width) of the gap in the east wall; mouth: (x, y) in the lane
+    in front of the gap; threshold: (x, y) just inside the gap, where a robot that entered
+    stops; wall_x: the east wall's inner face; outer_x: its outer face; radius: the robot
+    footprint radius the garage is laid out for.
+    """
+
+    slots: np.ndarray
+    lane_x: float
+    gate: tuple[float, float]
+    mouth: tuple[float, float]
+    threshold: tuple[float, float]
+    wall_x: float
+    outer_x: float
+    radius: float
+
+
+def garage(
+    arena: tuple[float, float],
+    wall_thickness: float,
+    slots: int,
+    radius: float,
+    gate_y: float = 0.0,
+) -> Garage:
+    """The garage of an arena ``arena`` (width, depth) [m] centred on the origin, for robots
+    of footprint radius ``radius`` [m]: the gate's gap (2 radius + 2 :data:`GATE_PLAY` wide)
+    is centred at y = ``gate_y`` of the east wall; the lane runs :data:`GARAGE_LANE_GAP` east of
+    the wall's outer face; ``slots`` slots stand in a row :data:`GARAGE_ROW_GAP` east of the
+    lane, :data:`GARAGE_SLOT_GAP` apart, centred on the gate, ordered nearest the gate first
+    (ties: south first). Deterministic.
+
+    Raises:
+        ConfigError: fewer than one slot, or a radius that is not positive.
+    """
+    if slots < 1:
+        raise ConfigError(f"a garage needs at least 1 slot, got {slots}")
+    if not radius > 0:
+        raise ConfigError(f"robot radius must be > 0 [m], got {radius}")
+    wall_x = arena[0] / 2
+    outer_x = wall_x + wall_thickness
+    lane_x = outer_x + GARAGE_LANE_GAP + radius
+    row_x = lane_x + 2 * radius + GARAGE_ROW_GAP
+    pitch = 2 * radius + GARAGE_SLOT_GAP
+    ys = gate_y + (np.arange(slots) - (slots - 1) / 2) * pitch
+    order = np.argsort(np.abs(ys - gate_y) + 1e-6 * (ys - gate_y), kind="stable")
+    out = np.zeros((slots, 3))
+    out[:, 0] = row_x
+    out[:, 1] = ys[order]
+    out[:, 2] = np.pi
+    return Garage(
+        slots=out,
+        lane_x=float(lane_x),
+        gate=(float(gate_y), float(2 * radius + 2 * GATE_PLAY)),
+        mouth=(float(lane_x), float(gate_y)),
+        threshold=(float(wall_x - THRESHOLD_GAP - radius), float(gate_y)),
+        wall_x=float(wall_x),
+        outer_x=float(outer_x),
+        radius=float(radius),
+    )
 
 
 class _CrowdedError(Exception):
@@ -41,7 +113,7 @@ class _CrowdedError(Exception):
 class Placement:
     """Poses in the floor plane. robots: (N, 3) x, y [m], yaw [rad]; bricks: name -> (3,) same;
     colours: brick name -> its colour (one of BRICK_COLORS); spares: (K, 3) parked spare robots
-    outside the arena (see :func:`park`; empty unless asked for)."""
+    in the garage outside the arena (see :func:`garage`; empty unless asked for)."""
 
     robots: np.ndarray
     bricks: dict[str, np.ndarray]
@@ -132,22 +204,3 @@ def _attempt(
             placed.append((x, y, brick_radius))
             brick_poses[name] = np.array([x, y, rng.uniform(-np.pi, np.pi)])
     return Placement(robots=robot_poses, bricks=brick_poses, colours=colours)
-
-
-def park(arena: tuple[float, float], count: int, spacing: float = PARK_SPACING) -> np.ndarray:
-    """(count, 3) poses x, y [m], yaw [rad] of ``count`` parked spare robots: one row centred on
-    x = 0, :data:`PARK_GAP` south of the south wall of an arena ``arena`` (width, depth) [m]
-    centred on the origin, ``spacing`` [m] apart, facing north (yaw pi / 2). Deterministic.
-
-    Raises:
-        ConfigError: a negative count or a spacing that is not positive.
-    """
-    if count < 0:
-        raise ConfigError(f"spare robots must be >= 0, got {count}")
-    if not spacing > 0:
-        raise ConfigError(f"parking spacing must be > 0 [m], got {spacing}")
-    out = np.zeros((count, 3))
-    out[:, 0] = (np.arange(count) - (count - 1) / 2) * spacing
-    out[:, 1] = -arena[1] / 2 - PARK_GAP
-    out[:, 2] = np.pi / 2
-    return out

@@ -11,11 +11,15 @@ Robots start at rest on the floor in the field, arms in the robot model's ``slee
 (option ``arm_keyframe``), actuator targets equal to those joint positions and wheels stopped.
 
 Spare robots (``spares=K``, for robots that join a running twin): K more robots, named after the
-field's (``r<N>`` .. ``r<N+K-1>``) and attached after the bricks, parked at rest in a row outside
-the arena (:func:`pgswarm.sim.placement.park`), not in the field. With island sleeping they start
+field's (``r<N>`` .. ``r<N+K-1>``) and attached after the bricks, parked at rest in the garage
+outside the arena (:func:`pgswarm.sim.placement.garage`: a row of N + K + 1 slots east of the
+east wall, the spares in the K nearest the gate), not in the field; the east wall then has
+the entry gate (at :func:`entry_y`, (:class:`pgswarm.sim.arena.ArenaOptions` ``gate``, a mocap body that
+:meth:`Scene.set_gate` sinks into the floor and raises). With island sleeping the spares start
 asleep (sleep policy ``init``); :meth:`Scene.keep_awake` turns a spare that joins into a robot
 that never sleeps, as the field's robots are compiled (a sleeping tree would ignore its
-actuators). With ``spares=0`` (the default) the scene is exactly the one without the option.
+actuators). With ``spares=0`` (the default) the scene is exactly the one without the option: no
+garage, no gate.
 
 Island sleeping (MuJoCo 4, ``<flag sleep="enable"/>``): on by default. A body that sleeps is one
 whose island stayed below ``sleep_tolerance``; any contact or constraint with an awake body wakes
@@ -35,10 +39,18 @@ import numpy as np
 
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.scenario import BRICK_COLORS, Layout
-from pgswarm.sim.arena import ArenaOptions, arena_spec
-from pgswarm.sim.placement import PARK_SPACING, Placement, park, place
+from pgswarm.sim.arena import ArenaOptions, arena_spec, gate_clear_of_tags
+from pgswarm.sim.placement import Garage, Placement, garage, place
 
-__all__ = ["ROBOT_ACTUATORS", "BrickIndex", "RobotIndex", "Scene", "SceneOptions", "build_scene"]
+__all__ = [
+    "ROBOT_ACTUATORS",
+    "BrickIndex",
+    "RobotIndex",
+    "Scene",
+    "SceneOptions",
+    "build_scene",
+    "entry_y",
+]
 
 ROBOT_ACTUATORS = (
     "left_wheel",
@@ -51,6 +63,10 @@ ROBOT_ACTUATORS = (
     "pan",
     "tilt",
 )
+
+
+GATE_SINK = 0.01
+"""An open entry gate's top lies this far [m] below the floor."""
 
 
 @dataclass(frozen=True)
@@ -122,8 +138,17 @@ class Scene:
         initial_qpos: np.ndarray,
         initial_ctrl: np.ndarray,
         spares: tuple[str, ...] = (),
+        garage: Garage | None = None,
     ):
         self.layout = layout
+        self.garage = garage
+        """Garage and entry gate (None: the scene has no spares, hence neither)."""
+        self._gate_mocap = -1
+        self._gate_z = 0.0
+        if garage is not None:
+            body = model.body("gate").id
+            self._gate_mocap = int(model.body_mocapid[body])
+            self._gate_z = float(model.body_pos[body][2])
         self.seed = seed
         self.spec = spec
         self.model = model
@@ -164,6 +189,48 @@ class Scene:
         (:meth:`set_free_pose` then :func:`mujoco.mj_forward`)."""
         tree = int(self.model.body_treeid[self.robot(robot).body])
         self.model.tree_sleep_policy[tree] = int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)
+
+    @property
+    def gate_depth(self) -> float:
+        """How far the entry gate has sunk below its closed height [m] (0: closed; no gate: 0)."""
+        if self._gate_mocap < 0:
+            return 0.0
+        return self._gate_z - float(self.data.mocap_pos[self._gate_mocap][2])
+
+    @property
+    def gate_travel(self) -> float:
+        """How far the entry gate sinks to open fully [m] (its height plus :data:`GATE_SINK`, its
+        top below the floor, so wheels never touch it; no gate: 0)."""
+        return 2 * self._gate_z + GATE_SINK if self._gate_mocap >= 0 else 0.0
+
+    def set_gate(self, depth: float) -> None:
+        """Put the entry gate ``depth`` [m] below its closed height (0: closed; the wall
+        height: fully open, its top flush with the floor). The caller moves it in small steps
+        (:data:`pgswarm.sim.arena.GATE_SPEED`): a mocap body goes where it is put.
+
+        Raises:
+            PgswarmError: the scene has no gate, or a depth outside 0..2 x the gate's half height.
+        """
+        if self._gate_mocap < 0:
+            raise PgswarmError("this scene has no entry gate (it was built without spares)")
+        if not 0.0 <= depth <= self.gate_travel + 1e-9:
+            raise PgswarmError(f"gate depth must be in 0..{self.gate_travel:g} m, got {depth}")
+        self.data.mocap_pos[self._gate_mocap][2] = self._gate_z - depth
+
+    def park_robot(self, robot: str, x: float, y: float, yaw: float) -> None:
+        """Put robot ``robot`` at rest at (x [m], y [m], yaw [rad]) with its arm, gripper and
+        camera back in the start pose (joint positions and actuator targets of the start
+        keyframe, every velocity zeroed, wheels stopped): what an operator does who carries a
+        robot to the garage. Call :func:`mujoco.mj_forward` before reading derived values."""
+        index = self.robot(robot)
+        for adr in index.joints.values():
+            self.data.qpos[adr] = self._initial_qpos[adr]
+        for a in index.actuators.values():
+            self.data.ctrl[a] = self._initial_ctrl[a]
+        tree = int(self.model.body_treeid[index.body])
+        dof0, ndof = int(self.model.tree_dofadr[tree]), int(self.model.tree_dofnum[tree])
+        self.data.qvel[dof0 : dof0 + ndof] = 0.0
+        self.set_free_pose(robot, x, y, yaw)
 
     def robot(self, name: str) -> RobotIndex:
         """The robot's index entry; raises PgswarmError naming the robots when unknown."""
@@ -397,6 +464,17 @@ def _redirect_materials(spec: mujoco.MjSpec, groups: Mapping[str, str]) -> None:
             geom.material = f"{groups[prefix]}/{base}"
 
 
+def entry_y(layout: Layout) -> float:
+    """Where the entry gate sits along the east wall (y [m]): midway between the field's north
+    edge and the nearest target area's south edge, where no brick lies at the start and robots
+    pass least (the field's middle when no area lies north of the field)."""
+    top = float(layout.field.high[1])
+    above = [float(a.low[1]) for a in layout.areas.values() if float(a.low[1]) > top]
+    if not above:
+        return float(layout.field.center[1])
+    return (top + min(above)) / 2
+
+
 def _default_factories() -> tuple[Callable[[], mujoco.MjSpec], Callable[[str], mujoco.MjSpec]]:
     from pgswarm import models
 
@@ -462,9 +540,29 @@ def build_scene(
         )
     except ConfigError as exc:
         raise ConfigError(exc.detail, None, f"layouts.{layout.name}.field") from exc
+    yard: Garage | None = None
     if spares:
-        spacing = max(PARK_SPACING, 2 * robot_t.radius + options.clearance)
-        placement = dataclasses.replace(placement, spares=park(layout.arena, spares, spacing))
+        yard = garage(
+            layout.arena,
+            options.arena.wall_thickness,
+            n_robots + spares + 1,
+            robot_t.radius,
+            gate_y=entry_y(layout),
+        )
+        blocked = gate_clear_of_tags(layout, yard.gate)
+        if blocked is not None:
+            raise ConfigError(
+                f"the entry gate for joining robots (y {yard.gate[0]:g} m, {yard.gate[1]:.3f} m "
+                f"wide in the east wall) would cut {blocked}",
+                None,
+                f"layouts.{layout.name}.tags",
+            )
+        placement = dataclasses.replace(placement, spares=yard.slots[:spares].copy())
+        spec = arena_spec(layout, dataclasses.replace(options.arena, gate=yard.gate))
+        if options.sleep:
+            spec.option.enableflags |= flag
+        else:
+            spec.option.enableflags &= ~flag
 
     _adopt_materials(spec, robot_factory(), "robot")
     _adopt_materials(spec, brick_factory(any_color), "brick")
@@ -548,5 +646,15 @@ def build_scene(
                 ctrl[a] = target
     spare_names = tuple(f"r{i}" for i in range(n_robots, n_total))
     return Scene(
-        layout, seed, spec, model, robot_index, brick_index, placement, qpos, ctrl, spare_names
+        layout,
+        seed,
+        spec,
+        model,
+        robot_index,
+        brick_index,
+        placement,
+        qpos,
+        ctrl,
+        spare_names,
+        yard,
     )

@@ -24,24 +24,37 @@ Grasping is physics only (friction holds the brick; nothing is attached).
 
 The world's own sensor (like the flat world's): :meth:`area_counts` counts the bricks resting in
 each area from their true poses; :meth:`agents_near` says who is within the sensor's range.
-:meth:`remove_robot` takes a robot out of the run: it is halted and parked off the arena (a
-brick it held is put back in the field, as an operator would), and it no longer broadcasts,
-senses or counts. TwinWorld implements :class:`pgswarm.world.World`; deliveries are
+:meth:`remove_robot` takes a robot out of the run: it is halted and carried out of the arena (a
+brick it held is put back in the field, as an operator would; see below), and it no longer
+broadcasts, senses or counts. TwinWorld implements :class:`pgswarm.world.World`; deliveries are
 counted from the robots' typed skill events (:func:`pgswarm.core.events.delivery_of`).
 :meth:`remove_from_areas` is the adaptability experiment's disturbance, as in the flat world.
 
 Robots that join (:meth:`add_robot`; the robustness experiment's churn, ``agents+N``): the
 scene is compiled once, so a world that may gain robots is built with ``spares`` spare robots
-(at most :data:`MAX_SPARES`), parked at rest outside the arena (asleep with island sleeping;
-:func:`pgswarm.sim.placement.park`). Until it joins a spare is no part of the run: it is not in
-:attr:`robot_ids`, :meth:`positions` or :meth:`agents_near`, it neither broadcasts nor is heard,
-and it has no skills (nothing commands it). Joining is an operator's act, as in the paper (robots
-were added by hand): the next spare, with a fresh id (``r<N>``, ``r<N+1>``, ...: an id is never
-reused, so a newcomer's tokens cannot be taken for a removed robot's), is put at rest at an entry
-point just inside the arena (:meth:`entry_spot`: the free spot of the field nearest the south
-wall's middle), facing north, with fresh odometry, perception sources and skills, and then drives
-like any robot. It does not drive in through a gap in the wall (the walls have none). When the
-spares are used up, :attr:`can_add_robots` is False and :meth:`add_robot` refuses.
+(at most :data:`MAX_SPARES`) standing in the garage outside the arena (a row of slots east of
+the east wall, :func:`pgswarm.sim.placement.garage`), asleep at rest, and the east wall gets an
+entry gate (a mocap box that sinks into the floor; :mod:`pgswarm.sim.arena`). A robot in the
+garage is no part of the run: it is not in :attr:`robot_ids`, :meth:`positions` or
+:meth:`agents_near`, it neither broadcasts nor is heard, and it has no skills. :meth:`add_robot`
+takes the garage robot nearest the gate and gives it a fresh agent id (``r<N>``, ``r<N+1>``, ...:
+an id is never reused, so a newcomer's tokens cannot be taken for a removed robot's; a robot body
+that joins again gets a new id), fresh odometry, perception sources and skills; from then on it
+is in the run (heard, avoided) but *entering* (:attr:`entering`): the world drives it with the
+base skills' go-to-pose controller on its own pose estimate (with camera perception: its wheel
+odometry from the known slot, as no tag is in view outside the arena), from its slot along the lane to the
+gate's mouth, waits there until the spot just inside the gate (the garage's ``threshold``) is
+clear of robots and bricks and no other robot uses the gate, opens the gate, drives through to
+the threshold and stops: it has entered (:attr:`entries`, :attr:`joins`), and its executive may
+start (the runner ticks no agent while its robot enters). The gate closes as soon as nothing is
+in its gap. A robot never touches a brick on the way in (the way is checked clear first; it
+halts while another robot is close ahead).
+
+:meth:`remove_robot` takes a robot out of the run (in the field, or still entering): it is halted,
+a brick it held is put back in the field, and an operator carries it to a free garage slot with
+its arm folded (:meth:`pgswarm.sim.scene.Scene.park_robot`), where it can join again. Worlds
+without spares have no garage: a removed robot is parked off the arena to the east. Every
+operator act and gate movement is logged in :attr:`acts` (tick, what, robot).
 """
 
 from __future__ import annotations
@@ -62,9 +75,10 @@ from pgswarm.core.bricks import (
 )
 from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
-from pgswarm.facts import BASE_RADIUS, BRICK_REST_Z
+from pgswarm.facts import BRICK_REST_Z
 from pgswarm.grasp import ArmKinematics, GraspConfig
 from pgswarm.scenario import BRICK_COLORS, Layout
+from pgswarm.sim.arena import GATE_SPEED
 from pgswarm.sim.oracle_sources import (
     OracleBricks,
     OraclePose,
@@ -80,10 +94,13 @@ from pgswarm.skills import (
     NeighbourTable,
     RobotSkills,
     SkillsConfig,
+    go_to_pose,
+    wrap,
 )
 
 __all__ = [
     "MAX_SPARES",
+    "EntryConfig",
     "OracleBricks",
     "OraclePose",
     "TruthBricks",
@@ -116,12 +133,34 @@ class TwinWorldConfig:
     drop_lift: float = 1e-4
     """A brick put on the floor starts this far [m] above resting (it settles without
     penetrating the floor)."""
-    entry_robot_clearance: float = 0.45
-    """Least distance [m] from an entry spot to every robot in the run (centre to centre)."""
-    entry_brick_clearance: float = BASE_RADIUS + 0.05
-    """Least distance [m] from an entry spot to every brick's centre (base radius + 5 cm)."""
-    entry_step: float = 0.05
-    """Spacing [m] of the grid of entry spots tried (nearest the south wall's middle first)."""
+
+
+@dataclass(frozen=True)
+class EntryConfig:
+    """How a joining robot drives in (see the module doc)."""
+
+    robot_clearance: float = 0.45
+    """Least distance [m] from the threshold (and the way there from the gate) to every other
+    robot in the run (centre to centre) before the gate opens."""
+    brick_clearance: float = 0.25
+    """Least distance [m] from the way in (gate mouth to threshold) to every brick's centre
+    (the base's radius 0.178 m + a brick's half diagonal 0.036 m + 3.6 cm)."""
+    brick_patience: float = 30.0
+    """After the way in has been blocked by resting bricks alone this long [s], an operator
+    puts them back in the field (a logged act: the swarm may never clear a brick outside the
+    field that lies in the way)."""
+    ahead_clearance: float = 0.5
+    """While driving in, the robot halts while another robot's centre is this close [m] and
+    within 70 deg of its heading."""
+    position_tolerance: float = 0.03
+    """A waypoint is reached within this distance [m]."""
+    heading_tolerance: float = math.radians(4.0)
+    """... and this heading error [rad]."""
+    linear: float = 0.15
+    """Driving speed on the way in [m/s] (go-to-pose's cap)."""
+    gate_clearance: float = 0.03
+    """The gate closes once no robot footprint and no brick centre is within this [m] of its
+    gap's box."""
 
 
 MAX_SPARES = 16
@@ -130,6 +169,36 @@ spare is still not free to step (kinematics, sensors, broad phase): with 2 robot
 measured on a shared 2-core machine, the physics ran ~12-19k steps/s without spares, ~7.7k with 4
 and ~3-6k with 16. A run that might add more robots gets this many, and the adds beyond them are
 refused (and recorded by the runner)."""
+
+
+@dataclass
+class _Entry:
+    """One robot's way in: waypoints (x, y) [m] (the last: the threshold, behind the gate) and
+    how far along it is (``started``: left its slot; ``stage``: the waypoint driven to;
+    ``waiting``: at the gate's mouth, for a clear way and an open gate)."""
+
+    name: str
+    body: str
+    slot: int
+    points: list[tuple[float, float]]
+    start: tuple[float, float, float]
+    """The garage slot's pose (x [m], y [m], yaw [rad]), where its odometry starts."""
+    stage: int = 0
+    waiting: bool = False
+    blocked_since: float | None = None
+    started: bool = False
+    """Whether it has left its garage slot (one robot at a time is on its way in)."""
+
+    def dead_reckoning(self, robot: TwinRobot) -> tuple[float, float, float]:
+        """Where the robot believes it is on its way in (x [m], y [m], yaw [rad]): its wheel
+        odometry from the known garage slot (outside the arena no tag is in view, and the
+        estimators of the perception levels are made for the arena)."""
+        ox, oy, oyaw = robot.odometry().pose
+        x0, y0, yaw0 = self.start
+        c, s = math.cos(yaw0), math.sin(yaw0)
+        return (x0 + c * ox - s * oy, y0 + s * ox + c * oy, wrap(yaw0 + oyaw))
+
+    """Since when [s] bricks alone block the way in (None: not blocked by bricks)."""
 
 
 class TwinWorldError(PgswarmError):
@@ -152,8 +221,9 @@ class TwinWorld:
         noise_model: the oracle's noise model file (None: the shipped
             pgswarm/perception/noise_model.yaml); used by perception 'oracle' only.
         config: tolerances of the world's sensor and brick moves (None: the defaults).
-        spares: spare robots parked outside the arena for :meth:`add_robot` (0 to
+        spares: spare robots in the garage outside the arena for :meth:`add_robot` (0 to
             :data:`MAX_SPARES`; 0: none, and the world is exactly the one without them).
+        entry: how joining robots drive in (None: the defaults).
     """
 
     def __init__(
@@ -172,6 +242,7 @@ class TwinWorld:
         noise_model: str | Path | None = None,
         config: TwinWorldConfig | None = None,
         spares: int = 0,
+        entry: EntryConfig | None = None,
     ):
         if perception not in PERCEPTION_LEVELS:
             raise ConfigError(
@@ -215,31 +286,59 @@ class TwinWorld:
         self._tables: dict[str, NeighbourTable] = {}
         self._read: dict[str, int] = {}  # skill events counted so far, per robot
         self._rng = np.random.default_rng([seed, 1_000_003])
-        self.parked: dict[str, None] = {}  # robots taken out of the run (remove_robot)
-        self.spares: list[str] = list(self.scene.spares)  # parked, not yet joined
-        """Spare robots still parked outside the arena, in the order they will join."""
+        self.entry = entry or EntryConfig()
+        self.removed: dict[str, str] = {}
+        """Agents taken out of the run (remove_robot): id -> the robot body it drove."""
+        self.spares: list[str] = list(self.scene.spares)
+        """Robot bodies in the garage, in the order they will join (slot nearest the gate first)."""
+        self.entering: dict[str, _Entry] = {}
+        """Robots driving in (agent id -> its way in); their agents must not tick yet."""
         self.entries: dict[str, tuple[float, float, float]] = {}
-        """Robots that joined during the run: id -> entry pose (x [m], y [m], yaw [rad])."""
+        """Robots that entered during the run: id -> where they stopped inside (x [m], y [m],
+        yaw [rad])."""
+        self.joins: list[dict[str, object]] = []
+        """One record per add_robot: id, robot (body), tick (asked), entered (tick, or None),
+        at ([x, y] where it stopped inside)."""
+        self.acts: list[dict[str, object]] = []
+        """Operator acts and gate moves: tick, act, id, and what else applies."""
+        self._body: dict[str, str] = {}  # agent id -> robot body
+        self._slot: dict[str, int] = {}  # robot body in the garage -> its slot
+        for k, name in enumerate(self.scene.spares):
+            self._slot[name] = k
+        self._next_id = len(self.scene.robots)
+        self._gate_target = 0.0
+        self._gate_user: str | None = None
+        self._retired: dict[str, TwinRobot] = {}  # removed robots of a world without a garage
         for i, name in enumerate(self.scene.robots):
             if name not in self.scene.spares:
-                self._equip(name, i)
+                self._equip(name, name, i)
         self._broadcast()
 
-    def _equip(self, name: str, index: int) -> None:
-        """Give scene robot ``name`` (the ``index``-th of the scene) a TwinRobot, a neighbour
-        table, the perception sources of the world's level (fresh: a camera source brings its own
-        new filter) and a RobotSkills; from now on it is stepped."""
+    def _equip(
+        self,
+        name: str,
+        body: str,
+        index: int,
+        start: tuple[float, float, float] | None = None,
+    ) -> None:
+        """Make agent ``name`` drive scene robot ``body``: a TwinRobot, a neighbour table, the
+        perception sources of the world's level (fresh: a camera source brings its own new
+        filter, told it starts at ``start``, the garage slot, when given) and a RobotSkills,
+        their random draws keyed by ``index``; from now on it is stepped."""
         drive, skills, grasp = self._configs
-        robot = TwinRobot(self.scene, name)
+        robot = TwinRobot(self.scene, body)
         table = NeighbourTable(max_age=max(1.0, 4 * self.dt))
         self.robots[name] = robot
+        self._body[name] = body
         self._tables[name] = table
         pose: PoseSource
         bricks_seen: BrickSource
         if self._detector is not None:
+            from pgswarm.perception.camera_config import CameraPerceptionConfig
             from pgswarm.perception.camera_sources import camera_sources
 
-            pose, bricks_seen = camera_sources(robot, self.layout, self._detector)
+            config = None if start is None else CameraPerceptionConfig(initial_pose=start)
+            pose, bricks_seen = camera_sources(robot, self.layout, self._detector, config)
         elif self.perception == "oracle":
             pose, bricks_seen = oracle_sources(
                 robot, self._brick_names, self.seed, index, self._noise
@@ -265,9 +364,9 @@ class TwinWorld:
 
     @property
     def robot_ids(self) -> list[str]:
-        """Names of the robots in the run, r0, r1, ... in the order they joined (removed ones
-        and parked spares left out)."""
-        return [n for n in self.robots if n not in self.parked]
+        """Ids of the robots in the run, r0, r1, ... in the order they joined (entering ones
+        included; removed ones and the garage left out)."""
+        return list(self.robots)
 
     @property
     def fidelity(self) -> str:
@@ -281,8 +380,8 @@ class TwinWorld:
 
     @property
     def can_add_robots(self) -> bool:
-        """Whether a spare robot is left to join (the twin builds its robots once: only the
-        ``spares`` it was built with can join)."""
+        """Whether a robot stands in the garage to join (the twin builds its robots once: only
+        the ``spares`` it was built with, and robots removed back to the garage, can join)."""
         return bool(self.spares)
 
     @property
@@ -292,90 +391,58 @@ class TwinWorld:
 
     def robot(self, robot_id: str) -> RobotSkills:
         """The skills of robot ``robot_id``."""
-        if robot_id not in self.skills or robot_id in self.parked:
+        if robot_id not in self.robots:
             raise TwinWorldError(
                 f"no robot '{robot_id}' in the run; robots: {choices(self.robot_ids)}"
             )
         return self.skills[robot_id]
 
     def add_robot(self) -> str:
-        """Bring the next parked spare into the run (see the module doc); returns its id.
-
-        The spare is put at rest at :meth:`entry_spot`, facing north, kept awake from now on,
-        and given fresh odometry, perception sources and skills; the robots in the run hear
-        it from this tick on. :attr:`entries` records where it entered.
+        """Bring the garage robot nearest the gate into the run (see the module doc); returns
+        its new agent id. It is :attr:`entering` until it has driven in; :attr:`joins` records it.
 
         Raises:
-            TwinWorldError: no spare left (the world was built with too few), or no entry spot
-                is free now.
+            TwinWorldError: the garage is empty (the world was built with too few spares, or
+                they are all in the run).
         """
         if not self.spares:
             built = len(self.scene.spares)
             raise TwinWorldError(
                 f"no spare robot left to join: the twin was built with {built} (TwinWorld "
-                f"spares=, at most {MAX_SPARES}){', all joined' if built else ''}; robots in "
+                f"spares=, at most {MAX_SPARES}){', all in the run' if built else ''}; robots in "
                 f"the run: {choices(self.robot_ids)}"
             )
-        x, y = self.entry_spot()
-        name = self.spares.pop(0)
-        heading = math.pi / 2
-        self.scene.keep_awake(name)
-        self.scene.set_free_pose(name, x, y, heading)
+        body = self.spares.pop(0)
+        slot = self._slot.pop(body)
+        name = body if body not in self._body.values() and body not in self.removed.values() else ""
+        if not name:
+            name = f"r{self._next_id}"
+            self._next_id += 1
+        x, y, yaw = (float(v) for v in self.scene.robot_pose(body))
+        self.scene.keep_awake(body)
+        self.scene.set_free_pose(body, x, y, yaw)  # at rest where it stands: wakes it
         mujoco.mj_forward(self.scene.model, self.scene.data)
-        self._equip(name, list(self.scene.robots).index(name))
-        self.entries[name] = (x, y, heading)
+        self._equip(name, body, int(name[1:]), start=(x, y, yaw))
+        garage = self.scene.garage
+        assert garage is not None  # spares imply a garage
+        mx, my = garage.mouth
+        ways = [(garage.lane_x, y), (mx, my), garage.threshold]
+        if abs(y - my) < 1e-6:
+            ways = ways[1:]
+        self.entering[name] = _Entry(name, body, slot, ways, start=(x, y, yaw))
+        self.joins.append(
+            {"id": name, "robot": body, "tick": self.tick, "entered": None, "at": None}
+        )
         self._broadcast()
         return name
 
-    def entry_spot(self) -> tuple[float, float]:
-        """Where a joining robot enters (x [m], y [m]): the free spot nearest the middle of the
-        south wall just inside the arena, i.e. nearest the point at the field's middle x one base
-        radius (+2 cm) in from the field's south edge, among the points of a grid of
-        ``config.entry_step`` (5 cm) over the field (inset by that margin). Free: at least
-        ``config.entry_robot_clearance`` (0.45 m) from every robot in the run and
-        ``config.entry_brick_clearance`` (base radius + 5 cm) from every brick's centre.
-
-        Raises:
-            TwinWorldError: no grid point is free (the message says how many were tried).
-        """
-        cfg = self.config
-        field = self.layout.field
-        margin = BASE_RADIUS + 0.02
-        lo = np.asarray(field.low, float) + margin
-        hi = np.maximum(np.asarray(field.high, float) - margin, lo)
-        cx = float(np.clip(field.center[0], lo[0], hi[0]))
-        xs = cx + cfg.entry_step * np.arange(
-            -int((cx - lo[0]) / cfg.entry_step + 1e-9),
-            int((hi[0] - cx) / cfg.entry_step + 1e-9) + 1,
-        )
-        ys = np.arange(lo[1], hi[1] + 1e-9, cfg.entry_step)
-        grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
-        home = np.array([cx, lo[1]])
-        grid = grid[np.argsort(np.hypot(*(grid - home).T), kind="stable")]
-        free = np.ones(len(grid), bool)
-        robots = np.array(list(self.positions().values()), float).reshape(-1, 2)
-        if robots.size:
-            gap = np.hypot(*(grid[:, None, :] - robots[None, :, :]).transpose(2, 0, 1))
-            free &= gap.min(axis=1) >= cfg.entry_robot_clearance
-        bricks = np.array([self.scene.brick_pose(n)[:2] for n in self._brick_names], float)
-        if bricks.size:
-            gap = np.hypot(*(grid[:, None, :] - bricks[None, :, :]).transpose(2, 0, 1))
-            free &= gap.min(axis=1) >= cfg.entry_brick_clearance
-        if not free.any():
-            raise TwinWorldError(
-                f"no free entry spot for a joining robot: all {len(grid)} spots of the field "
-                f"tried are within {cfg.entry_robot_clearance} m of a robot or "
-                f"{cfg.entry_brick_clearance:.3f} m of a brick"
-            )
-        x, y = grid[int(np.argmax(free))]
-        return (float(x), float(y))
-
     def remove_robot(self, robot_id: str) -> None:
-        """Take robot ``robot_id`` out of the run: halt it, put a brick it holds back in the
-        field (at a random spot 0.3 m from the other robots), park it off the arena.
+        """Take robot ``robot_id`` out of the run (in the field, or still entering): halt it,
+        put a brick it holds back in the field (at a random spot 0.3 m from the other robots),
+        and have an operator carry it to a free garage slot (no garage: off the arena).
 
         Raises:
-            TwinWorldError: unknown or already removed robot.
+            TwinWorldError: unknown or already removed robot; no free garage slot.
         """
         skills = self.robot(robot_id)
         skills.halt()
@@ -383,11 +450,233 @@ class TwinWorld:
         if held is not None:
             xy = self._free_field_spot(exclude=robot_id)
             self.set_brick(held, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
-        robot = self.robots[robot_id]
+            self.acts.append(
+                {
+                    "tick": self.tick,
+                    "act": "brick put back in the field",
+                    "id": robot_id,
+                    "brick": self._brick_names[held],
+                    "at": [round(float(v), 3) for v in xy],
+                }
+            )
+        robot = self.robots.pop(robot_id)
         robot.open_gripper()
-        k = len(self.parked)
-        self.parked[robot_id] = None
-        self.set_pose(robot_id, self.layout.arena[0] / 2 + 2.0 + 0.6 * k, 0.0, 0.0)
+        body = self._body[robot_id]
+        self.removed[robot_id] = body
+        self.entering.pop(robot_id, None)
+        if self._gate_user == robot_id:
+            self._gate_user = None
+        garage = self.scene.garage
+        if garage is None:  # as before garages: parked off the arena, still stepped (halted)
+            k = len(self.removed) - 1
+            self._retired[robot_id] = robot
+            self.scene.set_free_pose(body, self.layout.arena[0] / 2 + 2.0 + 0.6 * k, 0.0, 0.0)
+            mujoco.mj_forward(self.scene.model, self.scene.data)
+            robot.reset()
+            skills.planner.reset()
+            self._broadcast()
+            return
+        else:
+            slot = self._free_slot(body)
+            x, y, yaw = (float(v) for v in garage.slots[slot])
+            self.scene.park_robot(body, x, y, yaw)
+            del self._body[robot_id]
+            self._slot[body] = slot
+            self.spares.append(body)
+            self.spares.sort(key=self._slot.__getitem__)
+            where = f"garage slot {slot}"
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+        self.acts.append(
+            {
+                "tick": self.tick,
+                "act": f"operator carries it to the {where}",
+                "id": robot_id,
+                "robot": body,
+            }
+        )
+
+    def _free_slot(self, body: str) -> int:
+        """The garage slot nearest the gate whose footprint no other robot body overlaps."""
+        garage = self.scene.garage
+        assert garage is not None
+        others = np.array(
+            [self.scene.robot_pose(n)[:2] for n in self.scene.robots if n != body], float
+        ).reshape(-1, 2)
+        taken = set(self._slot.values())
+        gap = 2 * garage.radius + 0.02
+        for k, (x, y, _) in enumerate(garage.slots):
+            if k in taken:
+                continue
+            if others.size == 0 or np.min(np.hypot(*(others - (x, y)).T)) >= gap:
+                return k
+        raise TwinWorldError(
+            f"no free garage slot for robot '{body}' (all {len(garage.slots)} taken or blocked)"
+        )
+
+    # ----------------------------------------------------------------- entering
+
+    def _drive_in(self) -> None:
+        """One control period of every entering robot (before the physics step), and of the
+        gate: see the module doc."""
+        garage = self.scene.garage
+        if garage is None:
+            return
+        cfg = self.entry
+        for name, way in list(self.entering.items()):
+            robot = self.robots[name]
+            pose = self._entry_pose(name)
+            if not way.started:  # one robot at a time leaves the garage, first asked first
+                if any(other.started for other in self.entering.values()):
+                    robot.set_base_twist(0.0, 0.0)
+                    continue
+                way.started = True
+            if way.stage == len(way.points) - 1 and way.waiting:
+                if self._gate_user not in (None, name) or not self._way_clear(name, way):
+                    robot.set_base_twist(0.0, 0.0)
+                    continue
+                if self._gate_user is None:
+                    self._gate_user = name
+                    self._gate_target = self.scene.gate_travel
+                    self.acts.append({"tick": self.tick, "act": "gate opens", "id": name})
+                if self.scene.gate_depth < self._gate_target - 1e-9:
+                    robot.set_base_twist(0.0, 0.0)
+                    continue
+                way.waiting = False
+            gx, gy = way.points[way.stage]
+            nxt = way.points[way.stage + 1] if way.stage + 1 < len(way.points) else None
+            if nxt is None:  # the last leg's direction (into the arena)
+                px, py = way.points[way.stage - 1] if way.stage else self.pose_of(name)[:2]
+                heading = math.atan2(gy - py, gx - px)
+            else:
+                heading = math.atan2(nxt[1] - gy, nxt[0] - gx)
+            v, w, arrived = go_to_pose(
+                pose,
+                (gx, gy, heading),
+                cfg.position_tolerance,
+                cfg.heading_tolerance,
+                linear=cfg.linear,
+            )
+            if v > 0 and self._blocked_ahead(name, pose):
+                v = 0.0
+            robot.set_base_twist(v, w)
+            if arrived:
+                robot.set_base_twist(0.0, 0.0)
+                way.stage += 1
+                if way.stage == len(way.points) - 1:
+                    way.waiting = True
+                elif way.stage == len(way.points):
+                    self._entered(name)
+        self._move_gate()
+
+    def _entry_pose(self, name: str) -> tuple[float, float, float]:
+        """What entering robot ``name`` steers by (and broadcasts): its perception's pose at
+        the oracle and truth levels; with camera perception its wheel odometry from the known
+        garage slot (no tag is in view outside the arena, and the camera filter is made for
+        the arena)."""
+        if self.perception == "camera":
+            return self.entering[name].dead_reckoning(self.robots[name])
+        return self.skills[name].pose()
+
+    def _entered(self, name: str) -> None:
+        del self.entering[name]
+        if self._gate_user == name:
+            self._gate_user = None
+        x, y, yaw = self.pose_of(name)
+        self.entries[name] = (x, y, yaw)
+        for record in reversed(self.joins):
+            if record["id"] == name:
+                record["entered"] = self.tick
+                record["at"] = [round(x, 3), round(y, 3)]
+                break
+        self.skills[name].planner.reset()
+
+    def _blocked_ahead(self, name: str, pose: tuple[float, float, float]) -> bool:
+        """Whether another robot of the run is within ``entry.ahead_clearance`` ahead."""
+        x, y, h = pose
+        fwd = (math.cos(h), math.sin(h))
+        cos_cone = math.cos(math.radians(70))
+        for other, (ox, oy) in self.positions().items():
+            if other == name:
+                continue
+            dx, dy = ox - x, oy - y
+            d = math.hypot(dx, dy)
+            if d < self.entry.ahead_clearance and dx * fwd[0] + dy * fwd[1] >= cos_cone * d:
+                return True
+        return False
+
+    def _way_clear(self, name: str, way: _Entry) -> bool:
+        """Whether the way from the gate's mouth to the threshold is clear: every other robot
+        of the run ``entry.robot_clearance`` and every resting brick ``entry.brick_clearance``
+        from it. A way blocked by resting bricks for ``entry.brick_patience`` is cleared by an
+        operator, who puts those bricks back in the field (logged in :attr:`acts`)."""
+        garage = self.scene.garage
+        assert garage is not None
+        _, my = garage.mouth
+        tx, ty = garage.threshold
+        points = np.stack([np.linspace(garage.outer_x, tx, 6), np.linspace(my, ty, 6)], axis=1)
+        robots = np.array([xy for n, xy in self.positions().items() if n != name], float)
+        crowded = False
+        if robots.size:
+            gap = np.hypot(
+                *(points[:, None, :] - robots.reshape(-1, 2)[None, :, :]).transpose(2, 0, 1)
+            )
+            crowded = bool(gap.min() < self.entry.robot_clearance)
+        blocking = []
+        for handle, brick in enumerate(self._brick_names):
+            pose = self.scene.brick_pose(brick)
+            if np.min(np.hypot(*(points - pose[:2]).T)) < self.entry.brick_clearance:
+                blocking.append((handle, brick, float(pose[2])))
+        if not blocking:
+            way.blocked_since = None
+            return not crowded
+        if way.blocked_since is None:
+            way.blocked_since = self.time
+        resting = all(z <= self.config.rest_z_max for _, _, z in blocking)
+        if resting and self.time - way.blocked_since >= self.entry.brick_patience:
+            for handle, brick, _ in blocking:
+                xy = self._free_field_spot()
+                self.set_brick(handle, float(xy[0]), float(xy[1]), float(self._rng.uniform(-3, 3)))
+                self.acts.append(
+                    {
+                        "tick": self.tick,
+                        "act": "operator clears the entry: brick put back in the field",
+                        "id": name,
+                        "brick": brick,
+                        "at": [round(float(v), 3) for v in xy],
+                    }
+                )
+            way.blocked_since = None
+        return False
+
+    def _gap_clear(self) -> bool:
+        """Whether nothing stands in the gate's gap: no robot footprint and no brick centre
+        within ``entry.gate_clearance`` of the gap's box."""
+        garage = self.scene.garage
+        assert garage is not None
+        gy, gw = garage.gate
+        lo = np.array([garage.wall_x, gy - gw / 2])
+        hi = np.array([garage.outer_x, gy + gw / 2])
+        margin = self.entry.gate_clearance
+
+        def dist(p: np.ndarray) -> float:
+            return float(np.hypot(*np.maximum(np.maximum(lo - p, p - hi), 0.0)))
+
+        for n in self.scene.robots:
+            if dist(self.scene.robot_pose(n)[:2]) < garage.radius + margin:
+                return False
+        bricks = (self.scene.brick_pose(n)[:2] for n in self._brick_names)
+        return all(dist(p) >= margin + 0.04 for p in bricks)
+
+    def _move_gate(self) -> None:
+        """Move the gate one control period toward open (a robot uses it) or closed."""
+        if self._gate_user is None and self._gate_target > 0 and self._gap_clear():
+            self._gate_target = 0.0
+            self.acts.append({"tick": self.tick, "act": "gate closes", "id": None})
+        depth = self.scene.gate_depth
+        if depth != self._gate_target:
+            step = GATE_SPEED * self.dt
+            depth += max(-step, min(step, self._gate_target - depth))
+            self.scene.set_gate(depth)
 
     def set_pose(self, agent_id: str, x: float, y: float, heading: float) -> None:
         """Put a robot at rest at (x [m], y [m], heading [rad]) on the floor (scripted set-ups);
@@ -395,7 +684,7 @@ class TwinWorld:
         if agent_id not in self.robots:
             raise TwinWorldError(f"no robot '{agent_id}'; robots: {choices(list(self.robots))}")
         robot = self.robots[agent_id]
-        self.scene.set_free_pose(agent_id, x, y, heading)
+        self.scene.set_free_pose(robot.name, x, y, heading)
         mujoco.mj_forward(self.scene.model, self.scene.data)
         robot.reset()
         self.skills[agent_id].planner.reset()
@@ -421,7 +710,7 @@ class TwinWorld:
         """True robot positions by name [m] (radio range, drawing, statistics)."""
         out = {}
         for n in self.robot_ids:
-            x, y, _ = self.scene.robot_pose(n)
+            x, y, _ = self.scene.robot_pose(self.robots[n].name)
             out[n] = (float(x), float(y))
         return out
 
@@ -503,7 +792,7 @@ class TwinWorld:
         """Handle of the brick off the floor nearest robot ``agent_id``'s gripper, if within
         ``config.held_range`` (10 cm) of it (what the robot is holding), else None."""
         site = mujoco.mj_name2id(
-            self.scene.model, mujoco.mjtObj.mjOBJ_SITE, f"{agent_id}/ee_gripper"
+            self.scene.model, mujoco.mjtObj.mjOBJ_SITE, f"{self._body[agent_id]}/ee_gripper"
         )
         tip = self.scene.data.site_xpos[site]
         best, handle = self.config.held_range, None
@@ -520,8 +809,10 @@ class TwinWorld:
     # ------------------------------------------------------------------- step
 
     def step(self) -> None:
-        """Apply every robot's commands, step the physics one control period, broadcast."""
-        step_robots(self.scene, list(self.robots.values()), self.dt)
+        """Drive the entering robots and the gate, apply every robot's commands, step the
+        physics one control period, broadcast."""
+        self._drive_in()
+        step_robots(self.scene, [*self.robots.values(), *self._retired.values()], self.dt)
         self.tick += 1
         self._broadcast()
         for name, skills in self.skills.items():
@@ -534,7 +825,10 @@ class TwinWorld:
 
     def _broadcast(self) -> None:
         now = self.scene.time
-        est = {n: self.skills[n].pose() for n in self.robot_ids}
+        est = {
+            n: self._entry_pose(n) if n in self.entering else self.skills[n].pose()
+            for n in self.robot_ids
+        }
         r2 = self.radio_range**2
         for n in est:
             table = self._tables[n]
@@ -544,11 +838,13 @@ class TwinWorld:
                     table.update(m, mx, my, now)
 
     def robot_contacts(self) -> list[tuple[str, str]]:
-        """Pairs of robots whose geoms touch now (ground truth, for tests and statistics)."""
+        """Pairs of robots whose geoms touch now (ground truth, for tests and statistics), by
+        agent id (a robot in the garage by its body name)."""
         model, data = self.scene.model, self.scene.data
+        agent = {body: name for name, body in self._body.items()}
         owner = {}
         for name, index in self.scene.robots.items():
-            owner[index.body] = name
+            owner[index.body] = agent.get(name, name)
         root = model.body_rootid
         pairs = set()
         for k in range(data.ncon):

@@ -7,7 +7,7 @@ import pytest
 
 from pgswarm.errors import ConfigError
 from pgswarm.scenario import Region
-from pgswarm.sim.placement import place
+from pgswarm.sim.placement import garage, place
 
 FIELD = Region((0.0, -0.35), (2.0, 1.0))
 BRICKS = {"red": 4, "yellow": 4, "green": 4, "white": 4}
@@ -50,3 +50,19 @@ def test_crowded_field_is_a_clear_error() -> None:
         place(Region((0, 0), (0.3, 0.3)), 1, {}, 0, robot_radius=0.2, brick_radius=0.036)
     with pytest.raises(ConfigError, match=">= 0"):
         place(FIELD, -1, {}, 0, 0.2, 0.036)
+
+
+def test_garage_slots_lane_and_gate_keep_robots_apart_outside_the_east_wall() -> None:
+    g = garage((2.4, 2.0), 0.02, 5, 0.2, gate_y=0.4)
+    assert g.outer_x == pytest.approx(1.22) and g.wall_x == pytest.approx(1.2)
+    assert g.gate == pytest.approx((0.4, 0.56))
+    assert np.all(g.slots[:, 0] - 0.2 >= g.lane_x + 0.2 + 0.1 - 1e-9)  # row clear of the lane
+    assert g.lane_x - 0.2 >= g.outer_x + 0.07 - 1e-9  # lane clear of the wall
+    ys = g.slots[:, 1]
+    assert list(np.abs(ys - 0.4)) == sorted(np.abs(ys - 0.4))  # nearest the gate first
+    assert np.min(np.diff(np.sort(ys))) == pytest.approx(2 * 0.2 + 0.12)
+    assert np.all(g.slots[:, 2] == pytest.approx(np.pi))  # facing the arena
+    assert g.mouth == pytest.approx((g.lane_x, 0.4))
+    assert g.threshold[0] + 0.2 < g.wall_x  # inside
+    with pytest.raises(ConfigError, match="at least 1 slot"):
+        garage((2.4, 2.0), 0.02, 0, 0.2)

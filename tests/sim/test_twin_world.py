@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import runpy
 import sys
@@ -90,71 +89,7 @@ def test_a_removed_robot_leaves_the_run_and_its_brick_goes_back_to_the_field(lay
     assert not world.scene.warnings()
 
 
-def test_spare_robots_join_with_fresh_ids_at_a_free_entry_spot_and_drive(layout) -> None:
-    """Spares are built parked outside the arena, asleep, and no part of the run; each
-    add_robot brings the next one (a fresh id, never a removed robot's) to rest at a free spot
-    of the field by the south wall, where it is heard and drives; then the spares run out."""
-    world = TwinWorld(
-        layout, robots=2, bricks={"red": 2, "white": 2}, seed=0, perception="truth", spares=2
-    )
-    scene = world.scene
-    assert scene.spares == ("r2", "r3") and world.spares == ["r2", "r3"]
-    assert world.robot_ids == ["r0", "r1"] and list(world.positions()) == ["r0", "r1"]
-    assert world.can_add_robots
-    for _ in range(10):
-        world.step()
-    for name in scene.spares:
-        x, y, _ = scene.robot_pose(name)
-        assert y < -layout.arena[1] / 2 - 1.0  # parked well south of the south wall
-        assert world.agents_near((float(x), float(y)), 1.0) == []
-        tree = scene.model.body_treeid[scene.robots[name].body]
-        assert scene.data.tree_asleep[tree] >= 0, f"parked {name} should sleep"
-    with pytest.raises(TwinWorldError, match="no robot 'r2' in the run"):
-        world.robot("r2")
-    assert len(world.robot("r0").neighbours.positions(world.time)) == 1  # r1 only
-
-    world.remove_robot("r1")
-    new = world.add_robot()
-    assert new == "r2" and world.robot_ids == ["r0", "r2"] and world.spares == ["r3"]
-    x, y, heading = world.pose_of(new)
-    assert (x, y, heading) == pytest.approx(world.entries[new])
-    assert bool(layout.field.contains((x, y))) and y < layout.field.center[1]  # south half
-    assert heading == pytest.approx(math.pi / 2)
-    assert math.dist((x, y), world.positions()["r0"]) >= 0.45
-    for name in world._brick_names:
-        assert math.dist((x, y), scene.brick_pose(name)[:2]) >= 0.178 + 0.05
-    skills = world.robot(new)
-    assert skills.pose() == pytest.approx((x, y, heading))  # fresh sources at its new pose
-    assert skills.robot.odometry().pose == (0.0, 0.0, 0.0)  # fresh odometry
-    world.step()
-    assert new in world.agents_near((x, y), 0.1)
-    seen = world.robot("r0").neighbours.positions(world.time)
-    assert any(math.dist(p, (x, y)) < 1e-3 for p in seen)  # r0 hears it (settled)
-    goal = (x, y + 0.3)
-    status = Status.RUNNING
-    while world.time < 15.0 and status is not Status.SUCCESS:
-        status = skills.drive_to(*goal, 0.05)
-        world.step()
-    assert status is Status.SUCCESS, f"{new} did not drive from {(x, y)} to {goal}"
-    assert not scene.warnings()
-
-    assert world.add_robot() == "r3" and not world.can_add_robots
-    assert world.robot_ids == ["r0", "r2", "r3"]
-    with pytest.raises(
-        TwinWorldError, match=r"no spare robot left to join: .* with 2 .*all joined"
-    ):
-        world.add_robot()
-    for _ in range(5):
-        world.step()
-    assert not scene.warnings()
-
-
-def test_no_free_entry_spot_is_refused_clearly(layout) -> None:
-    world = TwinWorld(layout, robots=1, bricks={"red": 1}, seed=0, perception="truth", spares=1)
-    world.config = dataclasses.replace(world.config, entry_robot_clearance=10.0)
-    with pytest.raises(TwinWorldError, match="no free entry spot for a joining robot"):
-        world.add_robot()
-    assert world.spares == ["r1"] and world.can_add_robots  # the spare is kept
+# Robots that join (spares, the garage, the entry gate): tests/sim/test_twin_join.py.
 
 
 @pytest.mark.parametrize("perception", ["truth", "oracle"])
