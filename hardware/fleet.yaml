@@ -19,6 +19,7 @@ network:
   estop_topic: pgswarm/estop  # std_msgs/Bool: true halts every robot within a control period
   tick_topic: pgswarm/tick    # agents' tick reports (the twin's lock-step; unused on robots)
   use_sim_time: false         # real robots: ROS time is the wall clock
+  area_counts_topic: null     # no external area sensor: `pgswarm run --world hardware` cannot verify the goal
 # The fleet's shared HMAC key. NEVER inside a repository: make it once with
 #   pgswarm agent --make-key ~/.config/pgswarm/fleet.key
 # and copy it (scp, mode 600) to every robot.

@@ -11,7 +11,7 @@ robots:
   - {name: locobot4, namespace: locobot4, camera: cameras/locobot4.yaml}
 arena:
   size: [2.4, 2.0]
-  tag_map: arena_tags.yaml
+  tag_map: arena_tags_twin.yaml  # the twin's tags, as `pgswarm twin serve` has them
 network:
   domain_id: 42
   dds_config: dds/cyclonedds_loopback.xml
@@ -19,6 +19,7 @@ network:
   estop_topic: pgswarm/estop
   tick_topic: pgswarm/tick
   use_sim_time: true
+  area_counts_topic: pgswarm/area_counts   # the twin's area sensor (`twin serve` publishes it)
 key_file: ~/.config/pgswarm/fleet.key
 safety:
   control_period: 0.05

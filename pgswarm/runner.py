@@ -100,7 +100,7 @@ __all__ = [
     "summarise",
 ]
 
-WorldName = Literal["flat", "twin"]
+WorldName = Literal["flat", "twin", "hardware"]
 WORLDS: tuple[WorldName, ...] = get_args(WorldName)
 Perception = PerceptionLevel
 """The twin's perception levels (:data:`pgswarm.core.bricks.PerceptionLevel`, re-exported as
@@ -301,7 +301,11 @@ class RunOptions:
     """A shipped scenario's name (``pgswarm/assets/scenarios/``), a scenario folder or its
     scenario.yaml."""
     world: WorldName = "flat"
-    """World backend: 'flat' (the fast 2D world) or 'twin' (MuJoCo LoCoBots)."""
+    """World backend: 'flat' (the fast 2D world), 'twin' (MuJoCo LoCoBots) or 'hardware' (the
+    robots of ``fleet`` over DDS: real LoCoBots or `pgswarm twin serve`'s;
+    :class:`pgswarm.hardware.dds_world.DdsWorld`)."""
+    fleet: str | None = None
+    """The fleet file of the 'hardware' world (e.g. hardware/fleet_twin.yaml); None otherwise."""
     layout: str | None = None
     """None for 'large' in the flat world when the scenario has it (the paper's simulation
     sizes), else (and in the twin) the scenario's default layout."""
@@ -826,6 +830,19 @@ class _Run:
 def _make_world(opts: RunOptions, layout: Layout, robots: int, seed: int, spares: int = 0) -> World:
     """The world backend named by ``opts.world`` with ``robots`` robots; the twin also with
     ``spares`` parked spare robots (at most its MAX_SPARES) for the robots that may join."""
+    if opts.world == "hardware":
+        from pgswarm.hardware.dds_world import DdsWorld  # imports cyclonedds: hardware only
+
+        return DdsWorld.from_options(
+            opts.fleet,
+            opts.scenario,
+            layout,
+            robots,
+            seed,
+            opts.perception,
+            opts.radio_range,
+            opts.events,
+        )
     if opts.world == "twin":
         from pgswarm.sim.twin_world import MAX_SPARES, TwinWorld  # imports MuJoCo: twin only
 
@@ -1168,6 +1185,8 @@ def default_json_path(result: RunResult | _Run) -> Path:
         agents, seed = len(result.swarm.agents), result.opts.seed
         options = dataclasses.asdict(result.opts)
     options["events"] = list(options.get("events", ()))
+    if options.get("fleet") is None:
+        options.pop("fleet", None)  # names of flat and twin runs as before the hardware world
     digest = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:8]
     events = "_".join(options["events"])
     slug = re.sub(r"[^A-Za-z0-9@+.-]+", "-", events)[:48].strip("-")

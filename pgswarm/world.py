@@ -8,7 +8,9 @@ signatures; the runner asks nothing else of a world and never which kind it has.
 
 Ground truth (:meth:`World.positions`, :meth:`World.area_counts`) is for the run's bookkeeping,
 its external sensor and its statistics: it never reaches a behaviour except through the
-external sensor's reports, as in the paper.
+external sensor's reports, as in the paper. The hardware backend
+(:class:`pgswarm.hardware.dds_world.DdsWorld`) has no ground truth: its positions are the robots'
+own estimates and its area counts the external sensor's readings over DDS (none without one).
 """
 
 from __future__ import annotations

@@ -32,6 +32,14 @@ FORBIDDEN: dict[str, tuple[str, ...]] = {
     # twin only through pgswarm.sim.render (video), never a behaviour, skill or the flat world
     "telemetry": (_P + "commands", _P + "behaviors", _P + "skills", _P + "grasp", _P + "flat"),
 }
+ALLOWED: dict[str, tuple[str, ...]] = {
+    # the hardware world backend (a world, like the twin): the robots' skills and perception,
+    # and of the twin only its ground-truth perception levels (served over DDS)
+    "hardware/dds_world.py": (_P + "skills", _P + "perception", _P + "sim.oracle_sources"),
+    # the fleet's measured tag map, read as perception reads tag maps
+    "hardware/arena_map.py": (_P + "perception.tag_map",),
+}
+"""Per-module exceptions to FORBIDDEN (path under pgswarm/ -> prefixes it may import)."""
 
 
 def _imports(path: Path) -> list[tuple[int, str]]:
@@ -54,7 +62,10 @@ def _violations(layer: str) -> list[str]:
     forbidden = FORBIDDEN[layer]
     bad = []
     for path in sorted((PACKAGE / layer).rglob("*.py")):
+        allowed = ALLOWED.get(path.relative_to(PACKAGE).as_posix(), ())
         for line, module in _imports(path):
+            if any(module == a or module.startswith(a + ".") for a in allowed):
+                continue
             if any(module == f or module.startswith(f + ".") for f in forbidden):
                 bad.append(f"{path.relative_to(PACKAGE.parent)}:{line} imports {module}")
     return bad

@@ -11,8 +11,8 @@ Control loop: with ``network.use_sim_time`` (the twin) one tick per ``/clock`` s
 lock-step: :meth:`RosRobot.wait_tick`, then :meth:`RosRobot.beat` reports the tick); on real
 robots one tick per ``safety.control_period`` of wall time. The robot is stopped (zero twists)
 on every way out: the end, SIGINT, SIGTERM, an exception; the watchdog stops it when the loop
-stalls. Perception (``--perception``): ``camera`` (AprilTags and the brick detector on the
-robot's own images: real robots), ``oracle`` or ``truth`` (the ground truth a served twin
+stalls. Perception (``--perception``): ``camera`` (AprilTags of the fleet's measured tag map,
+``arena.tag_map``, and the brick detector on the robot's own images: real robots), ``oracle`` or ``truth`` (the ground truth a served twin
 publishes, with or without the fitted noise: the parity runs).
 
 ``--json FILE``: a summary (done, ticks, plan, replans, deliveries, token packet statistics,
@@ -166,23 +166,6 @@ def _cmd_agent(args: argparse.Namespace) -> int:
     return EXIT_OK if summary["outcome"] == "done" else EXIT_NOT_DONE
 
 
-class _OracleView:
-    """The oracle sources' view of a RosRobot (they were written for the twin's robot): brick
-    names and colours from the served twin's ground truth, the rest delegated."""
-
-    def __init__(self, robot: Any):
-        from types import SimpleNamespace
-
-        self._robot = robot
-        self.name = robot.name
-        self.scene = SimpleNamespace(
-            bricks={n: SimpleNamespace(color=c) for n, c in robot.oracle_bricks().items()}
-        )
-
-    def __getattr__(self, item: str) -> Any:
-        return getattr(self._robot, item)
-
-
 def _percentiles(values: list[float]) -> dict[str, float | None]:
     import numpy as np
 
@@ -221,14 +204,16 @@ def run_agent(
     from pgswarm.core.events import delivery_of
     from pgswarm.errors import ConfigError
     from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
+    from pgswarm.hardware.arena_map import fleet_arena
     from pgswarm.hardware.dds import DdsNode
+    from pgswarm.hardware.dds_world import robot_skills
     from pgswarm.hardware.fleet import load_fleet
     from pgswarm.hardware.ros_robot import RosRobot, StaleSensorError
     from pgswarm.hardware.token_link import DdsTransport
     from pgswarm.hardware.topic_map import load_topic_map
     from pgswarm.runner import prepare_scenario
     from pgswarm.scenario import load_scenario
-    from pgswarm.skills import NeighbourTable, RobotSkills
+    from pgswarm.skills import NeighbourTable
 
     fleet = load_fleet(fleet_path)
     if key is not None:
@@ -247,14 +232,8 @@ def run_agent(
     base = load_scenario(fleet.scenario)
     base.layout(fleet.layout)
     scenario = prepare_scenario(base, fleet.layout, bricks_per_area)
-    layout = scenario.layout(fleet.layout)
-    if any(abs(a - b) > 0.01 for a, b in zip(fleet.arena_size, layout.arena, strict=True)):
-        raise ConfigError(
-            f"arena {list(fleet.arena_size)} m differs from layout {fleet.layout!r} of "
-            f"{fleet.scenario!r} ({list(layout.arena)} m)",
-            fleet.source,
-            key="arena.size",
-        )
+    # The fleet's arena: its size and measured tag map, in place of the layout's tags.
+    layout, tag_map = fleet_arena(fleet, scenario.layout(fleet.layout))
     program = SwarmProgram.from_scenario(scenario, fleet.layout)
     topics = (
         load_topic_map(fleet.topic_map, fleet.topic_variants)
@@ -296,38 +275,8 @@ def run_agent(
     t_start = 0.0
     try:
         ros.wait_ready(camera=level == "camera")
-        pose_src: Any
-        bricks_src: Any
-        if level == "camera":
-            from pgswarm.perception.camera_sources import camera_sources
-            from pgswarm.perception.detector.shipped import load_detector
-
-            pose_src, bricks_src = camera_sources(ros, layout, load_detector())
-        else:
-            from pgswarm.sim.oracle_sources import (
-                TruthBricks,
-                TruthPose,
-                load_noise_model,
-                oracle_sources,
-            )
-
-            view: Any = _OracleView(ros)
-            names = list(view.scene.bricks)
-            if level == "oracle":
-                noise, _label = load_noise_model(None)
-                pose_src, bricks_src = oracle_sources(view, names, world_seed, index, noise)
-            else:
-                pose_src, bricks_src = TruthPose(view), TruthBricks(view, names)
         table = NeighbourTable(max_age=max(1.0, 4 * dt))
-        skills = RobotSkills(
-            ros,
-            layout,
-            pose_src,
-            bricks_src,
-            table,
-            np.random.default_rng([world_seed, index]),
-            dt=dt,
-        )
+        skills = robot_skills(ros, layout, tag_map, level, world_seed, index, dt, table)
         seq = np.random.SeedSequence([seed, 1, index])
         factory = make_factory(skills, int(seq.generate_state(1)[0]))
         log = EventLog(enabled=True)

@@ -62,14 +62,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run a scenario in the flat world or the MuJoCo twin to its end",
         description=(
             "Run a scenario with N agents until every agent is done (or --max-ticks), write "
-            "the result as JSON and print a summary. Worlds: flat (the fast 2D world) and twin "
-            "(LoCoBot PX100s in MuJoCo physics, the scenario's default layout)."
+            "the result as JSON and print a summary. Worlds: flat (the fast 2D world), twin "
+            "(LoCoBot PX100s in MuJoCo physics, the scenario's default layout) and hardware (a "
+            "fleet's robots over ROS 2 / DDS, real or `pgswarm twin serve`d, driven from this "
+            "one process; see hardware/README.md)."
         ),
         epilog=_EPILOG,
         formatter_class=_RunHelp,
     )
     add_scenario(p)
-    p.add_argument("--world", default="flat", choices=("flat", "twin"), help="world backend")
+    p.add_argument(
+        "--world",
+        default="flat",
+        choices=("flat", "twin", "hardware"),
+        help="world backend (hardware: the robots of --fleet over DDS)",
+    )
+    p.add_argument(
+        "--fleet",
+        default=None,
+        metavar="FLEET",
+        help="--world hardware: the fleet file (hardware/fleet.yaml; hardware/fleet_twin.yaml "
+        "against `pgswarm twin serve`)",
+    )
     p.add_argument(
         "--perception",
         default="oracle",
@@ -227,7 +241,14 @@ def run_command(args: argparse.Namespace) -> int:
         max_ticks=args.max_ticks,
         radio_range=args.radio_range,
         perception=args.perception,
+        fleet=args.fleet,
     )
+    if args.fleet is not None and args.world != "hardware":
+        raise ConfigError("--fleet is for --world hardware", key="--fleet")
+    if png_path is not None and args.world == "hardware":
+        raise ConfigError(
+            "draws the flat world or the twin; the hardware world has no picture", key="--png"
+        )
     built = build(opts)
     telemetry = None
     if telemetry_request is not None:
@@ -364,7 +385,7 @@ def _meta(built: Any, started_utc: Any, wall: float) -> dict[str, Any]:
     from pgswarm.results import file_identity, metadata
 
     extra: dict[str, Any] = {}
-    if built.opts.world == "twin":
+    if built.opts.world in ("twin", "hardware"):
         if built.opts.perception == "oracle":
             from pgswarm.perception.oracle import NOISE_MODEL_PATH
 

@@ -7,7 +7,10 @@ its commands (``mobile_base/cmd_vel``, ``commands/joint_group`` groups ``arm`` a
 ``commands/joint_single`` ``gripper`` PWM), the way the Interbotix driver does. ``/clock``
 (rosgraph_msgs/Clock) carries the simulated time, so ROS 2 nodes run with ``use_sim_time``.
 ``/pgswarm/oracle`` carries the ground truth (robot and brick poses) for agents at the oracle
-perception level; no real robot has it.
+perception level; no real robot has it. ``/pgswarm/area_counts`` (pgswarm_msgs/AreaCounts, every
+tick, stamped with its /clock time) is the external sensor: the twin's bricks resting in each
+area by colour, what `pgswarm run --world hardware` reads as the world's area counts
+(``--no-area-counts``: none).
 
 Pacing (``--rate``): ``lockstep`` (default) steps the physics one control period as soon as
 every agent reported (``/pgswarm/tick``, :class:`pgswarm_msgs/Tick`) that it handled the last
@@ -47,6 +50,7 @@ from pgswarm.commands._common import (
 __all__ = ["register", "serve"]
 
 ORACLE_TOPIC = "/pgswarm/oracle"
+AREA_COUNTS_TOPIC = "/pgswarm/area_counts"
 DEPTH_RANGE = 10.0
 """Farthest depth served [m] (the D435's useful range); farther pixels read 0, no return."""
 
@@ -153,6 +157,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     s.add_argument("--no-oracle", action="store_true", help="do not publish /pgswarm/oracle")
     s.add_argument(
+        "--no-area-counts",
+        action="store_true",
+        help="do not publish the area sensor's counts on /pgswarm/area_counts",
+    )
+    s.add_argument(
         "--keep-dropped",
         action="store_true",
         help="lockstep: leave a dropped agent's robot standing (default: take it out of the run)",
@@ -234,6 +243,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         exit_when_done=args.exit_when_done,
         linger=args.linger,
         oracle=not args.no_oracle,
+        area_counts=not args.no_area_counts,
         keep_dropped=args.keep_dropped,
         quiet=args.quiet,
         progress=None if args.quiet else _print_progress,
@@ -281,6 +291,7 @@ def serve(
     exit_when_done: bool = False,
     linger: float = 1.0,
     oracle: bool = True,
+    area_counts: bool = True,
     keep_dropped: bool = False,
     quiet: bool = True,
     progress: Callable[[int, float, int], None] | None = None,
@@ -330,6 +341,11 @@ def serve(
     by_ns = {s.namespace: s for s in served}
     clock_w = node.writer("/clock", "rosgraph_msgs/msg/Clock", depth=1)
     oracle_w = node.writer(ORACLE_TOPIC, "pgswarm_msgs/msg/Oracle", depth=1) if oracle else None
+    counts_w = (
+        node.writer(AREA_COUNTS_TOPIC, "pgswarm_msgs/msg/AreaCounts", depth=1)
+        if area_counts
+        else None
+    )
     tick_r = node.reader("/pgswarm/tick", "pgswarm_msgs/msg/Tick", depth=0)
     brick_names = list(scene.bricks)
     colours = [scene.bricks[b].color for b in brick_names]
@@ -398,6 +414,16 @@ def serve(
                     bricks=brick_names,
                     colours=colours,
                     brick_poses=bricks,
+                )
+            )
+        if counts_w is not None:
+            items = sorted(world.area_counts().items())
+            counts_w.write(
+                T.AreaCounts(
+                    header=T.Header(stamp=stamp, frame_id="world"),
+                    areas=[a for (a, _c), _n in items],
+                    colours=[c for (_a, c), _n in items],
+                    counts=[int(n) for _k, n in items],
                 )
             )
         if camera_rate > 0 and now >= next_frame - 1e-9:

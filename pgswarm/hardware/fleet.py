@@ -3,8 +3,9 @@
 ``hardware/fleet.yaml`` (or a lab's own copy) names the robots (name, ROS 2 namespace, camera
 intrinsics file), the scenario and layout they work in, the arena (size [m], tag map file), the
 network (DDS domain id, Cyclone DDS configuration file, the swarm's token / e-stop / tick topics,
-whether ROS time comes from ``/clock``), the fleet key file (never inside a repository) and the
-safety numbers (control period, watchdog, stale-sensor limits, speed clamps, gripper PWM).
+whether ROS time comes from ``/clock``, the external area sensor's topic or null), the fleet key
+file (never inside a repository) and the safety numbers (control period, watchdog, stale-sensor
+limits, speed clamps, gripper PWM).
 Relative paths are relative to the fleet file's folder; ``~`` is expanded.
 
 :func:`load_fleet` validates everything on load; a :class:`ConfigError` names the file, the
@@ -90,7 +91,9 @@ class Network:
     domain_id: DDS domain (ROS_DOMAIN_ID, 0..232); dds_config: Cyclone DDS XML file;
     token_topic, estop_topic, tick_topic: the swarm's own ROS 2 topics (relative, no namespace:
     shared by the fleet); use_sim_time: take ROS time from ``/clock`` (the twin) instead of the
-    wall clock (real robots).
+    wall clock (real robots); area_counts_topic: the external sensor's brick counts
+    (``pgswarm_msgs/AreaCounts``; ``twin serve`` publishes the twin's on ``pgswarm/area_counts``),
+    None when the arena has no such sensor (then nobody can tell whether a goal holds).
     """
 
     domain_id: int
@@ -99,6 +102,7 @@ class Network:
     estop_topic: str
     tick_topic: str
     use_sim_time: bool
+    area_counts_topic: str | None = None
 
 
 @dataclass(frozen=True)
@@ -303,6 +307,7 @@ def load_fleet(path: str | Path) -> Fleet:
         "estop_topic",
         "tick_topic",
         "use_sim_time",
+        "area_counts_topic",
     )
     unknown = sorted(set(net) - set(net_keys))
     if unknown:
@@ -332,6 +337,14 @@ def load_fleet(path: str | Path) -> Fleet:
         raise ConfigError(
             f"must be true or false, got {sim_time!r}", src, key="network.use_sim_time"
         )
+    counts_raw = net.get("area_counts_topic")
+    counts_topic = None if counts_raw is None else str(counts_raw).strip()
+    if counts_topic is not None and not _TOPIC.match(counts_topic):
+        raise ConfigError(
+            f"{counts_topic!r} is not a relative ROS 2 topic name (or null: no area sensor)",
+            src,
+            key="network.area_counts_topic",
+        )
     network = Network(
         int(domain),
         dds,
@@ -339,6 +352,7 @@ def load_fleet(path: str | Path) -> Fleet:
         topics["estop_topic"],
         topics["tick_topic"],
         sim_time,
+        counts_topic,
     )
 
     key_file = _path(_get(data, "key_file", "", src), base, "key_file", src)

@@ -13,7 +13,8 @@ this module (or ``pgswarm.hardware``) does not import it. Messages covered: buil
 Time; std_msgs Header, Bool, UInt8MultiArray; rosgraph_msgs Clock; geometry_msgs Vector3, Point,
 Quaternion, Pose, PoseArray, Twist (+WithCovariance); nav_msgs Odometry; sensor_msgs Image,
 CompressedImage, CameraInfo, JointState, Imu; interbotix_xs_msgs JointGroupCommand, JointSingleCommand; and pgswarm's
-own Tick (the twin's lock-step) and Oracle (the twin's ground truth).
+own Tick (the twin's lock-step), Oracle (the twin's ground truth) and AreaCounts (the external
+sensor's brick counts).
 """
 
 # No `from __future__ import annotations`: cyclonedds resolves the field annotations of the
@@ -238,8 +239,20 @@ def ros_types() -> SimpleNamespace:
         colours: t.sequence[str] = field(default_factory=list)
         brick_poses: t.sequence[Pose] = field(default_factory=list)
 
+    @dataclass
+    class AreaCounts(IdlStruct, typename=name("pgswarm_msgs/msg/AreaCounts")):
+        """The external sensor's reading (``pgswarm twin serve`` publishes the twin's; a lab
+        may publish its own): bricks resting in each area by colour, parallel lists
+        ``areas[i]``, ``colours[i]``, ``counts[i]`` (zero counts may be left out)."""
+
+        header: Header = field(default_factory=Header)
+        areas: t.sequence[str] = field(default_factory=list)
+        colours: t.sequence[str] = field(default_factory=list)
+        counts: t.sequence[t.int32] = field(default_factory=list)
+
     classes = {
         "pgswarm_msgs/msg/Tick": Tick,
+        "pgswarm_msgs/msg/AreaCounts": AreaCounts,
         "pgswarm_msgs/msg/Oracle": Oracle,
         "builtin_interfaces/msg/Time": Time,
         "std_msgs/msg/Header": Header,

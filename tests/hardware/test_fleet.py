@@ -66,7 +66,10 @@ def _edit(folder: Path, change) -> Path:  # type: ignore[no-untyped-def]
         (lambda d: d["robots"][1].update(name="Robot 2"), r"robots\[1\]\.name"),
         (lambda d: d["robots"][1].update(camera="nope.yaml"), r"robots\[1\]\.camera.*cannot read"),
         (lambda d: d["network"].update(domain_id=300), r"network\.domain_id.*0\.\.232"),
-        (lambda d: d["network"].update(port=7400), r"network\.port.*valid: 'dds_config'"),
+        (
+            lambda d: d["network"].update(port=7400),
+            r"network\.port.*valid: 'area_counts_topic', 'dds_config'",
+        ),
         (lambda d: d["network"].update(estop_topic="/abs"), r"network\.estop_topic"),
         (lambda d: d["safety"].update(watchdog=0.01), r"safety\.watchdog.*control period"),
         (lambda d: d["safety"].update(max_linear=2.0), r"safety\.max_linear.*\(0, 0\.46\]"),
