@@ -1,7 +1,8 @@
 """`pgswarm agent` processes against `pgswarm twin serve`, talking only over loopback DDS.
 
 Default suite: one robot for 200 control ticks over DDS drives the same trajectory as the
-in-process twin run of the same seed (lock-step, oracle perception, same seeds); the lock-step
+in-process twin run of the same seed (lock-step, oracle perception, same seeds); one agent
+process completes the mission (one brick per row) as the in-process run does; the lock-step
 inbox hears the same packets whatever their arrival timing. Slow: the parity runs (the same seed
 twice over DDS, each process with another PYTHONHASHSEED, is the same run tick for tick; serve +
 2 agent processes complete Brick Layering with one brick per row at a rate like the in-process
@@ -141,6 +142,30 @@ def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path):
     first = local.world_state.scene.placement.robots[0]  # type: ignore[union-attr]
     assert abs(first[0] - x) + abs(first[1] - y) > 0.2  # and it went somewhere
     assert mine["packets"]["by_reason"]["forged"] == 0
+
+
+def test_one_agent_process_completes_the_mission_as_in_process(tmp_path: Path):
+    """The parity case of the default suite: serve + one agent process (one brick per row,
+    seed 0) complete Brick Layering, and so does the in-process twin run of the same seed: the
+    same bricks in the same rows, the same deliveries in order, times within a factor of 1.5
+    (one robot: no neighbour poses or radio in the loop; what differs is the served twin's
+    lock-step and its sensor path)."""
+    domain = _domain(2)
+    fleet = _fleet(tmp_path, domain)
+    server = _serve(tmp_path, domain, 1, "--exit-when-done")
+    agent = _agent(fleet, tmp_path, "locobot1")
+    assert _finish([server, agent], timeout=300) == [0, 0]
+    served = json.loads((tmp_path / "serve.json").read_text())
+    mine = json.loads((tmp_path / "locobot1.json").read_text())
+    local = run(RunOptions("brick_layering", world="twin", agents=1, bricks_per_area=1, seed=0))
+    print("over DDS", mine["ticks"], mine["deliveries"], "in-process", local.ticks)
+    assert local.completed and mine["done"] and served["stopped"] == "all agents done"
+    assert served["area_counts"] == local.area_counts
+    assert [d["area"] for d in mine["deliveries"]] == [
+        d.area
+        for d in local.world_state.deliveries  # type: ignore[union-attr]
+    ]
+    assert 1 / 1.5 <= mine["ticks"] / local.ticks <= 1.5
 
 
 def test_an_agent_without_the_fleet_key_does_not_start(tmp_path: Path):
