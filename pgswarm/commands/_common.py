@@ -130,6 +130,35 @@ def add_quiet(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_record_options(group: argparse._ArgumentGroup) -> None:
+    """What an MCAP recording holds (``run --record``, ``experiment --record``):
+    --record-images, --image-rate, --no-record-depth, --state-rate."""
+    group.add_argument(
+        "--record-images",
+        default="jpeg",
+        choices=("jpeg", "raw", "none"),
+        help="twin: camera images as CompressedImage JPEG, raw Image, or none",
+    )
+    group.add_argument(
+        "--image-rate",
+        type=float,
+        default=2.0,
+        metavar="HZ",
+        help="twin: camera images per simulated second per robot",
+    )
+    group.add_argument(
+        "--no-record-depth", action="store_true", help="twin: leave the aligned depth out"
+    )
+    group.add_argument(
+        "--state-rate",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="odometry, poses, /tf, agent states per simulated second (default: 10 in the "
+        "twin, 1 in the flat world)",
+    )
+
+
 def add_force(parser: argparse.ArgumentParser) -> None:
     """``--force``: replace existing output files (refused without it)."""
     parser.add_argument(

@@ -22,6 +22,7 @@ from typing import Any
 from pgswarm.commands._common import (
     HelpFormatter,
     add_quiet,
+    add_record_options,
     check_seed,
     exit_epilog,
     quiet_stdout_on_broken_pipe,
@@ -189,30 +190,7 @@ def _add_recording(p: argparse.ArgumentParser) -> None:
         help="with --record: keep every run's file, or only those of runs that did not "
         "complete (default: failed; a completed run's file is deleted when it ends)",
     )
-    g.add_argument(
-        "--record-images",
-        default="jpeg",
-        choices=("jpeg", "raw", "none"),
-        help="twin: camera images as CompressedImage JPEG, raw Image, or none",
-    )
-    g.add_argument(
-        "--image-rate",
-        type=float,
-        default=2.0,
-        metavar="HZ",
-        help="twin: camera images per simulated second per robot",
-    )
-    g.add_argument(
-        "--no-record-depth", action="store_true", help="twin: leave the aligned depth out"
-    )
-    g.add_argument(
-        "--state-rate",
-        type=float,
-        default=None,
-        metavar="HZ",
-        help="odometry, poses, /tf, agent states per simulated second (default: 10 in the "
-        "twin, 1 in the flat world)",
-    )
+    add_record_options(g)
 
 
 def _recording(args: argparse.Namespace) -> Any:

@@ -20,6 +20,7 @@ from pgswarm.commands._common import (
     HelpFormatter,
     add_force,
     add_quiet,
+    add_record_options,
     add_scenario,
     exit_epilog,
     quiet_stdout_on_broken_pipe,
@@ -138,30 +139,7 @@ def _add_telemetry(p: argparse.ArgumentParser) -> None:
     """--record, --video, --live and their options (pgswarm.telemetry; docs/telemetry.md)."""
     g = p.add_argument_group("recording (MCAP with ROS 2 schemas, video, live Foxglove view)")
     g.add_argument("--record", default=None, metavar="PATH.mcap", help="record the run to MCAP")
-    g.add_argument(
-        "--record-images",
-        default="jpeg",
-        choices=("jpeg", "raw", "none"),
-        help="twin: camera images as CompressedImage JPEG, raw Image, or none",
-    )
-    g.add_argument(
-        "--image-rate",
-        type=float,
-        default=2.0,
-        metavar="HZ",
-        help="twin: camera images per simulated second per robot",
-    )
-    g.add_argument(
-        "--no-record-depth", action="store_true", help="twin: leave the aligned depth out"
-    )
-    g.add_argument(
-        "--state-rate",
-        type=float,
-        default=None,
-        metavar="HZ",
-        help="odometry, poses, /tf, agent states per simulated second (default: 10 in the "
-        "twin, 1 in the flat world)",
-    )
+    add_record_options(g)
     g.add_argument("--video", default=None, metavar="PATH.mp4", help="render the run to MP4")
     g.add_argument(
         "--video-rate",
