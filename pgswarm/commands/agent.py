@@ -202,12 +202,11 @@ def run_agent(
     from pgswarm.behaviors.registry import make_factory
     from pgswarm.comms.secure import DROP_REASONS, SecureCodec, SecurePort, load_key
     from pgswarm.core.events import delivery_of
-    from pgswarm.errors import ConfigError
     from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
     from pgswarm.hardware.arena_map import fleet_arena
     from pgswarm.hardware.dds import DdsNode
     from pgswarm.hardware.dds_world import robot_skills
-    from pgswarm.hardware.fleet import load_fleet
+    from pgswarm.hardware.fleet import check_perception, load_fleet
     from pgswarm.hardware.ros_robot import RosRobot, StaleSensorError
     from pgswarm.hardware.token_link import DdsTransport
     from pgswarm.hardware.topic_map import load_topic_map
@@ -222,13 +221,7 @@ def run_agent(
     fleet_key = load_key(fleet.key_file)
     net = fleet.network if domain is None else replace(fleet.network, domain_id=domain)
     level = perception or ("oracle" if net.use_sim_time else "camera")
-    if level != "camera" and not net.use_sim_time:
-        raise ConfigError(
-            f"perception {level!r} needs the twin's ground truth (network.use_sim_time: true, "
-            "`pgswarm twin serve`); real robots use 'camera'",
-            fleet.source,
-            key="network.use_sim_time",
-        )
+    check_perception(level, fleet, net)
     base = load_scenario(fleet.scenario)
     base.layout(fleet.layout)
     scenario = prepare_scenario(base, fleet.layout, bricks_per_area)

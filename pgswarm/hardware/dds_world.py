@@ -54,7 +54,7 @@ from pgswarm.core.events import Delivery, delivery_of
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.hardware.arena_map import fleet_arena
 from pgswarm.hardware.dds import DdsNode, take
-from pgswarm.hardware.fleet import Fleet, load_fleet
+from pgswarm.hardware.fleet import Fleet, check_perception, load_fleet
 from pgswarm.hardware.ros_robot import RosRobot, StaleSensorError
 from pgswarm.hardware.ros_types import stamp_seconds
 from pgswarm.hardware.topic_map import load_topic_map
@@ -195,13 +195,7 @@ class DdsWorld:
             raise ConfigError(
                 f"perception {perception!r}; valid: 'camera', 'oracle', 'truth'", key="--perception"
             )
-        if perception != "camera" and not net.use_sim_time:
-            raise ConfigError(
-                f"perception {perception!r} needs the twin's ground truth (network.use_sim_time:"
-                " true, `pgswarm twin serve`); real robots use --perception camera",
-                fleet.source,
-                key="network.use_sim_time",
-            )
+        check_perception(perception, fleet, net)
         self.layout, self.tag_map = fleet_arena(fleet, layout)
         self.fleet = fleet
         self.network = net

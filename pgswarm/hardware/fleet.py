@@ -190,6 +190,23 @@ def _repo_root(path: Path) -> Path | None:
     return None
 
 
+def check_perception(level: str, fleet: Fleet, network: Network) -> None:
+    """Refuse a perception level the network cannot serve: 'oracle' and 'truth' read the twin's
+    ground truth, which only `pgswarm twin serve` publishes (``network.use_sim_time: true``);
+    real robots run 'camera'.
+
+    Raises:
+        ConfigError: naming the fleet file and ``network.use_sim_time``.
+    """
+    if level != "camera" and not network.use_sim_time:
+        raise ConfigError(
+            f"perception {level!r} needs the twin's ground truth (network.use_sim_time: true, "
+            "`pgswarm twin serve`); real robots use 'camera'",
+            fleet.source,
+            key="network.use_sim_time",
+        )
+
+
 def load_camera_intrinsics(
     path: Path, key: str = "camera", src: Path | None = None
 ) -> CameraIntrinsics:

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from pgswarm.errors import ConfigError
-from pgswarm.hardware.fleet import load_camera_intrinsics, load_fleet
+from pgswarm.hardware.fleet import check_perception, load_camera_intrinsics, load_fleet
 from pgswarm.robot import BASE_LIMITS
 from pgswarm.scenario import load_scenario
 
@@ -93,3 +93,14 @@ def test_a_key_file_inside_a_repository_is_refused(fleet_dir: Path):
     outside = fleet_dir.parent / "keys" / "fleet.key"
     fleet = load_fleet(_edit(fleet_dir, lambda d: d.update(key_file=str(outside))))
     assert fleet.key_file == outside
+
+
+def test_ground_truth_perception_only_where_the_twin_serves_it() -> None:
+    """'oracle' and 'truth' read the twin's ground truth: refused on the lab fleet (no sim
+    time), naming the key; 'camera' runs anywhere."""
+    lab, twin = load_fleet(HARDWARE / "fleet.yaml"), load_fleet(HARDWARE / "fleet_twin.yaml")
+    for level in ("oracle", "truth"):
+        with pytest.raises(ConfigError, match=r"network\.use_sim_time"):
+            check_perception(level, lab, lab.network)
+        check_perception(level, twin, twin.network)
+    check_perception("camera", lab, lab.network)
