@@ -172,12 +172,6 @@ class SkillsConfig:
     box grown by this. Only then is it misplaced (``Sighting.seated`` False). The margin covers
     the error of a position estimate (the pose error moves every brick seen by 1-3 cm), so
     that bricks sitting well are not taken out and put back for nothing."""
-    row_view_tolerance: float = 0.02
-    """Bricks seated in a row lie on its centreline; when the bricks seen lying in rows are off
-    their rows' centrelines by more than this in the median [m], the view is shifted (the pose
-    estimate a few degrees off moves bricks a metre away by several cm, and the rows are only
-    9 cm apart): that look tells nothing about which row holds what, so its row bricks are not
-    reported (``visible_bricks``) and the slots are unseen (``slot_states``)."""
     landed_inset: float = 0.005
     """A placed brick counts as delivered only when seen seated with the rectangle and the slot
     boxes shrunk by this [m] (seen from the docked pose, the estimate is good to about 1 cm):
@@ -418,10 +412,8 @@ class RobotSkills:
         cfg = self.config
         cos_half = math.cos(cfg.fov / 2)
         out = []
-        observed = self.bricks.observe()
-        shifted = self._view_shifted(observed)
         held = self._held_at()
-        for ob in observed:
+        for ob in self.bricks.observe():
             if ob.z > cfg.floor_z_max or (colour is not None and ob.colour != colour):
                 continue
             if held is not None and math.hypot(ob.x - held[0], ob.y - held[1]) <= HELD_RADIUS:
@@ -433,9 +425,7 @@ class RobotSkills:
             area = self._row_of(ob.x, ob.y)
             seated = True
             if area is not None:
-                self._filled[area] = None  # some row there holds a brick: do not drive on it
-                if shifted:
-                    continue
+                self._filled[area] = None
                 # A brick this robot let fall off a row is its own to tidy, however it looks.
                 seated = (
                     ob.handle not in self._uncounted
@@ -527,13 +517,8 @@ class RobotSkills:
         seen = np.hypot(slots[:, 0] - x, slots[:, 1] - y) <= cfg.sense_range
         occupied = np.zeros(len(slots), bool)
         unsure = np.zeros(len(slots), bool)
-        observed = self.bricks.observe()
-        if self._view_shifted(observed):
-            if any(ob.z <= cfg.lying_z_max and self._row_of(ob.x, ob.y) == area for ob in observed):
-                self._filled[area] = None  # which slot is unknown, but the row holds bricks
-            return np.full(len(slots), SLOT_UNSEEN, np.int8)
         held = self._held_at()
-        for ob in observed:
+        for ob in self.bricks.observe():
             if held is not None and math.hypot(ob.x - held[0], ob.y - held[1]) <= HELD_RADIUS:
                 continue  # its own brick, held low over the slot, does not occupy it
             # A brick occupies slots of the row it is attributed to only (a neighbour row's
@@ -652,27 +637,6 @@ class RobotSkills:
         x, y, h = self.pose()
         c, s = math.cos(h), math.sin(h)
         return (x + c * tool[0] - s * tool[1], y + s * tool[0] + c * tool[1])
-
-    def _view_shifted(self, observed: list[BrickObservation]) -> bool:
-        """Whether the bricks seen lying in rows are off their rows' centrelines (across the
-        row) by more than ``row_view_tolerance`` in the median: the view is shifted by a pose
-        error. Needs three such bricks (with two, one knocked out of its row would move the
-        median by half its offset); fewer tell nothing (False)."""
-        cfg = self.config
-        offsets = []
-        for ob in observed:
-            if ob.z > cfg.lying_z_max:
-                continue
-            area = self._row_of(ob.x, ob.y)
-            if area is None:
-                continue
-            region = self.layout.areas[area]
-            w, h = region.size
-            across = ob.y - region.center[1] if w >= h else ob.x - region.center[0]
-            offsets.append(across)
-        if len(offsets) < 3:
-            return False
-        return abs(float(np.median(offsets))) > cfg.row_view_tolerance
 
     def _row_of(self, x: float, y: float) -> str | None:
         """The row a brick at (x, y) [m] belongs to as far as the robot can tell: the nearest

@@ -158,38 +158,6 @@ class _SeenBricks:
         ]
 
 
-def test_a_view_shifted_across_the_rows_reports_no_row_bricks_and_no_slots() -> None:
-    """Greens seated in area3 seen 3 or 4.5 cm toward the field (a pose error of 2.5-4 deg at
-    0.7 m) lie off every row's centreline: the look is refused for rows (no row bricks, slots
-    unseen). Seen where they lie, area3's slots are occupied and the bricks reported. (A shift
-    near the 7.5 cm row pitch cannot be told from the rows alone.)"""
-    from pgswarm.core.skills import SLOT_OCCUPIED, SLOT_UNSEEN
-    from pgswarm.scenario import load_scenario
-    from pgswarm.sim.twin_world import TwinWorld
-
-    layout = load_scenario("brick_layering").layout("physical")
-    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=0)
-    skills = world.robot("r0")
-    source = _SeenBricks(skills.bricks)
-    skills.bricks = source  # type: ignore[assignment]
-    row = layout.areas["area3"]
-    slots = row.slots()
-    skills.pose = lambda: (0.0, 0.2, math.pi / 2)  # type: ignore[method-assign]
-    source.seen = [("green", float(sx), float(sy)) for sx, sy in slots]
-    assert list(skills.slot_states("area3")) == [SLOT_OCCUPIED] * 4
-    assert {b.area for b in skills.visible_bricks()} == {"area3"}
-    for shift in (0.03, 0.045):
-        source.seen = [("green", float(sx), float(sy) - shift) for sx, sy in slots]
-        assert list(skills.slot_states("area4")) == [SLOT_UNSEEN] * 4, shift
-        assert list(skills.slot_states("area3")) == [SLOT_UNSEEN] * 4, shift
-        assert [b for b in skills.visible_bricks() if b.area is not None] == [], shift
-    # One brick pushed 3 cm off its row among three seated: the view is fine, the brick is
-    # reported where it is seen (the tidying decides on it).
-    source.seen = [("green", float(sx), float(sy)) for sx, sy in slots]
-    source.seen[0] = ("green", float(slots[0][0]), float(slots[0][1]) - 0.03)
-    assert len([b for b in skills.visible_bricks() if b.area is not None]) == 4
-
-
 def test_the_held_brick_is_neither_seen_nor_occupying_a_slot() -> None:
     """While holding a brick, a brick seen at the tool point (from the arm's joint angles and
     the pose estimate) is the held one: not reported and not occupying the slot it is lowered
