@@ -1,6 +1,7 @@
 """The one seam between behaviours/perception and a robot backend (twin, hardware, replay).
 
-Sensors come in as :class:`CameraFrame`, :class:`Odometry` and :class:`JointStates`; commands go
+Sensors come in as :class:`CameraFrame`, :class:`Odometry`, :class:`JointStates` and (where the
+base has a gyro) :class:`Imu`; commands go
 out through :class:`Robot`'s methods. Backends implement :class:`Robot`; nothing above this
 module asks which backend it talks to.
 
@@ -32,9 +33,12 @@ __all__ = [
     "BaseLimits",
     "CameraFrame",
     "CommandError",
+    "Imu",
     "JointStates",
     "Odometry",
     "Robot",
+    "SensorError",
+    "check_imu",
     "clamp_arm",
     "clamp_pan_tilt",
     "clamp_twist",
@@ -56,6 +60,10 @@ BASE_LIMITS = BaseLimits()
 
 class CommandError(PgswarmError):
     """A command a robot cannot take (NaN, wrong shape, unknown joint)."""
+
+
+class SensorError(PgswarmError):
+    """A sensor reading a backend must not hand on (NaN or infinite values)."""
 
 
 @dataclass(frozen=True)
@@ -92,6 +100,28 @@ class JointStates:
     position: Mapping[str, float]
     velocity: Mapping[str, float]
     stamp: float
+
+
+@dataclass(frozen=True)
+class Imu:
+    """The base's gyro: yaw_rate = angular velocity about the body z axis [rad/s]
+    (counter-clockwise positive), stamp [s], and yaw [rad] (the heading the base integrates
+    from its gyro on board, as the Kobuki does; None when the backend gives none)."""
+
+    yaw_rate: float
+    stamp: float
+    yaw: float | None = None
+
+
+def check_imu(imu: Imu) -> Imu:
+    """``imu`` if every value is finite; raises :class:`SensorError` naming the field otherwise."""
+    fields = {"yaw_rate": imu.yaw_rate, "stamp": imu.stamp}
+    if imu.yaw is not None:
+        fields["yaw"] = imu.yaw
+    for key, value in fields.items():
+        if not math.isfinite(value):
+            raise SensorError(f"imu reading: {key} must be finite, got {value!r} ({imu})")
+    return imu
 
 
 def _finite(name: str, values: Sequence[float]) -> None:
@@ -228,6 +258,16 @@ class Robot(ABC):
     @abstractmethod
     def time(self) -> float:
         """The backend's clock [s] (simulated time in the twin, ROS time on hardware)."""
+
+    def imu(self) -> Imu | None:
+        """The newest gyro reading (validated: a NaN or infinite value raises
+        :class:`SensorError`), or None for a robot without one / before the first reading."""
+        reading = self._read_imu()
+        return None if reading is None else check_imu(reading)
+
+    def _read_imu(self) -> Imu | None:
+        """Backend hook for :meth:`imu`; a backend without a gyro keeps this default (None)."""
+        return None
 
     def bumper(self) -> tuple[bool, bool, bool]:
         """The base's bumper switches (left, centre, right) pressed now, as the Kobuki reports

@@ -12,9 +12,11 @@ from pgswarm.robot import (
     BASE_LIMITS,
     CameraFrame,
     CommandError,
+    Imu,
     JointStates,
     Odometry,
     Robot,
+    SensorError,
 )
 
 
@@ -91,3 +93,37 @@ def test_bad_arm_commands_name_the_joints() -> None:
         robot.set_arm([0.0, 0.0])
     robot.set_arm([0.1, 0.2, 0.3, 0.4])
     assert robot.sent[-1] == ("arm", dict(zip(ARM_JOINTS, [0.1, 0.2, 0.3, 0.4], strict=True)))
+
+
+class WithGyro(Recorder):
+    """A backend whose gyro hands on whatever it is given."""
+
+    def __init__(self, reading: Imu | None) -> None:
+        super().__init__()
+        self.reading = reading
+
+    def _read_imu(self) -> Imu | None:
+        return self.reading
+
+
+def test_imu_defaults_to_none_for_a_robot_without_a_gyro() -> None:
+    assert Recorder().imu() is None
+
+
+def test_imu_readings_pass_validation() -> None:
+    reading = Imu(yaw_rate=-0.3, stamp=2.5, yaw=1.0)
+    assert WithGyro(reading).imu() == reading
+    assert WithGyro(Imu(yaw_rate=0.1, stamp=0.0)).imu() == Imu(0.1, 0.0, None)
+
+
+@pytest.mark.parametrize(
+    ("reading", "field"),
+    [
+        (Imu(yaw_rate=math.nan, stamp=1.0), "yaw_rate"),
+        (Imu(yaw_rate=0.0, stamp=math.inf), "stamp"),
+        (Imu(yaw_rate=0.0, stamp=1.0, yaw=math.nan), "yaw"),
+    ],
+)
+def test_nan_imu_readings_are_refused_naming_the_field(reading: Imu, field: str) -> None:
+    with pytest.raises(SensorError, match=field):
+        WithGyro(reading).imu()

@@ -2,7 +2,8 @@
 
 :class:`RosRobot` subscribes to the robot's sensors under its namespace, with the names and types
 of the topic map (:mod:`pgswarm.hardware.topic_map`): odometry, joint states, colour image,
-aligned depth and the colour camera_info; and publishes the commands: the base twist, the arm
+aligned depth, the colour camera_info and the base's IMU (optional: :meth:`imu` is None until
+one arrives); and publishes the commands: the base twist, the arm
 (``JointGroupCommand`` group ``arm``, 4 positions [rad] in ARM_JOINTS order), the camera tower
 (group ``camera``: [pan, tilt] [rad]) and the gripper (``JointSingleCommand`` ``gripper``: PWM,
 ``+gripper_pwm`` opens, ``-gripper_pwm`` closes, the Interbotix default mode). Commands are
@@ -55,7 +56,7 @@ from pgswarm.hardware.dds import DdsNode, take
 from pgswarm.hardware.fleet import CameraIntrinsics, Network, Safety
 from pgswarm.hardware.ros_types import ros_types, stamp_seconds, time_msg, yaw_of
 from pgswarm.hardware.topic_map import TopicMap
-from pgswarm.robot import CameraFrame, JointStates, Odometry, Robot
+from pgswarm.robot import CameraFrame, Imu, JointStates, Odometry, Robot
 
 __all__ = ["CLOCK_TOPIC", "ORACLE_TOPIC", "RosRobot", "StaleSensorError"]
 
@@ -120,7 +121,15 @@ class RosRobot(Robot):
         self._image = sub("color_image")
         self._depth = sub("depth_image")
         self._info = sub("color_info")
-        self._sensors = [self._odom, self._joints, self._image, self._depth, self._info]
+        self._imu = sub("imu")
+        self._sensors = [
+            self._odom,
+            self._joints,
+            self._image,
+            self._depth,
+            self._info,
+            self._imu,
+        ]
         self._sim_clock: _Latest | None = None
         if network.use_sim_time:
             self._sim_clock = _Latest(
@@ -386,6 +395,23 @@ class RosRobot(Robot):
             pose=(float(p.position.x), float(p.position.y), yaw_of(p.orientation)),
             twist=(float(m.twist.twist.linear.x), float(m.twist.twist.angular.z)),
             stamp=stamp_seconds(m.header.stamp),
+        )
+
+    def _read_imu(self) -> Imu | None:
+        """The newest ``sensor_msgs/Imu`` (the Kobuki's gyro): angular_velocity.z [rad/s], the
+        on-board yaw from orientation (None when the orientation is marked unknown, covariance
+        element 0 = -1, or is all zero), the header stamp. None when none has arrived (a base
+        without a gyro); raises :class:`StaleSensorError` once it has gone silent."""
+        self._poll(self._imu)
+        if self._imu.sample is None:
+            return None
+        m = self._fresh(self._imu)
+        q = m.orientation
+        unknown = float(m.orientation_covariance[0]) == -1.0 or (q.x, q.y, q.z, q.w) == (0, 0, 0, 0)
+        return Imu(
+            yaw_rate=float(m.angular_velocity.z),
+            stamp=stamp_seconds(m.header.stamp),
+            yaw=None if unknown else yaw_of(q),
         )
 
     def joint_states(self) -> JointStates:

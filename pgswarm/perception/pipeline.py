@@ -9,8 +9,12 @@ robot_pose_from_camera`) and fused; brick boxes (from a detector, or given) are 
 positions with the aligned depth (:func:`~pgswarm.perception.brick_localization.brick_position`)
 using the camera pose that the filtered robot pose and the extrinsics give.
 
-It knows :class:`~pgswarm.robot.CameraFrame` and :class:`~pgswarm.robot.Odometry` only, never the
-backend that produced them.
+With a gyro reading (:class:`~pgswarm.robot.Imu`) the heading increment comes from the gyro, and
+a :class:`~pgswarm.perception.slip.SlipDetector` (odometry vs gyro, bumper, tag fixes) decides
+whether the odometry's translation is trusted; the tick reports the slip flag.
+
+It knows :class:`~pgswarm.robot.CameraFrame`, :class:`~pgswarm.robot.Odometry` and
+:class:`~pgswarm.robot.Imu` only, never the backend that produced them.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pgswarm.core.geometry import wrap
 from pgswarm.errors import PgswarmError
 from pgswarm.perception.apriltag import TagDetector
 from pgswarm.perception.brick_localization import BrickFix, brick_position
@@ -28,9 +33,10 @@ from pgswarm.perception.detector.boxes import Detection
 from pgswarm.perception.detector.protocol import BoxDetector
 from pgswarm.perception.extrinsics import camera_in_robot, robot_pose_from_camera
 from pgswarm.perception.localization import LocalizationConfig, PoseFilter, relative_motion
+from pgswarm.perception.slip import SlipConfig, SlipDetector
 from pgswarm.perception.tag_map import TagMap
 from pgswarm.perception.tag_pose import estimate_camera_pose
-from pgswarm.robot import CameraFrame, Odometry
+from pgswarm.robot import CameraFrame, Imu, Odometry, check_imu
 from pgswarm.scenario import BRICK_COLORS
 
 __all__ = [
@@ -102,7 +108,9 @@ class PerceptionTick:
     stamp: time [s]; pose: (3,) filtered x, y [m], yaw [rad]; std: (3,) its standard deviations;
     new_frame: a camera frame was processed; tags: ids detected and known to the map;
     fix: (3,) the robot pose fix of this frame, or None; fix_accepted: the filter took it;
-    bricks: the bricks detected in this frame (empty without a new frame).
+    bricks: the bricks detected in this frame (empty without a new frame);
+    slip: the wheels were judged slipping this tick (their translation distrusted; dropped while
+    the base is stuck, :attr:`PerceptionPipeline.stuck`).
     """
 
     stamp: float
@@ -113,6 +121,7 @@ class PerceptionTick:
     fix: np.ndarray | None = None
     fix_accepted: bool = False
     bricks: tuple[FrameBrick, ...] = field(default_factory=tuple)
+    slip: bool = False
 
 
 def intrinsics_of(frame: CameraFrame) -> CameraIntrinsics:
@@ -143,7 +152,8 @@ class PerceptionPipeline:
     tag_detector: a :class:`TagDetector` (one is made when None); brick_detector: a
     :class:`~pgswarm.perception.detector.protocol.BoxDetector` that finds brick boxes in each new
     frame (None: bricks only from boxes passed to :meth:`tick`);
-    config / localization: tuning (localization None: :data:`TWIN_LOCALIZATION`).
+    config / localization: tuning (localization None: :data:`TWIN_LOCALIZATION`);
+    slip: thresholds of the wheel-slip detector (used when ticks bring a gyro or bumper).
     """
 
     name = "camera"
@@ -157,6 +167,7 @@ class PerceptionPipeline:
         brick_detector: BoxDetector | None = None,
         config: PipelineConfig | None = None,
         localization: LocalizationConfig | None = None,
+        slip: SlipConfig | None = None,
     ):
         self.tag_map = tag_map
         self.config = config or PipelineConfig()
@@ -166,7 +177,12 @@ class PerceptionPipeline:
         self.tag_detector = tag_detector or TagDetector()
         self.brick_detector = brick_detector
         self._odom: np.ndarray | None = None
+        self._odom_stamp: float | None = None
         self._frame_stamp: float | None = None
+        self.slip_detector = SlipDetector(slip)
+        self._imu: Imu | None = None
+        self._gyro_total = 0.0  # gyro yaw integrated since the first reading [rad]
+        self._gyro_used = 0.0  # ... of which the filter has used [rad]
 
     def describe(self) -> dict[str, object]:
         """What a result file records about this perception option."""
@@ -187,6 +203,21 @@ class PerceptionPipeline:
         return self.filter.mean.copy()
 
     @property
+    def slipping(self) -> bool:
+        """The wheels were judged slipping at the last tick."""
+        return self.slip_detector.slipping
+
+    @property
+    def stuck(self) -> bool:
+        """The base was judged stuck (pushing against something) at the last tick."""
+        return self.slip_detector.stuck
+
+    @property
+    def slip_count(self) -> int:
+        """Slip episodes detected so far (rising edges of :attr:`slipping`)."""
+        return self.slip_detector.count
+
+    @property
     def last_odometry(self) -> np.ndarray | None:
         """(3,) the odometry pose of the last tick [m, m, rad] (a copy), None before the first."""
         return None if self._odom is None else self._odom.copy()
@@ -203,26 +234,77 @@ class PerceptionPipeline:
         self._odom = None if last_odometry is None else np.array(last_odometry, dtype=float)
         self._frame_stamp = None if frame_stamp is None else float(frame_stamp)
 
+    def _gyro_increment(self, imu: Imu | None) -> float | None:
+        """Gyro yaw since the previous tick [rad] (None without a gyro): the on-board yaw's
+        change when the readings carry one, else the trapezoid of the rates; a tick without a
+        new sample gets 0 and the next one catches up."""
+        if imu is None:
+            return None
+        check_imu(imu)
+        last = self._imu
+        if last is not None and imu.stamp > last.stamp:
+            if imu.yaw is not None and last.yaw is not None:
+                self._gyro_total += wrap(imu.yaw - last.yaw)
+            else:
+                self._gyro_total += 0.5 * (imu.yaw_rate + last.yaw_rate) * (imu.stamp - last.stamp)
+        if last is None or imu.stamp > last.stamp:
+            self._imu = imu
+        if last is None:
+            return None
+        out = self._gyro_total - self._gyro_used
+        self._gyro_used = self._gyro_total
+        return out
+
     def tick(
         self,
         odometry: Odometry,
         frame: CameraFrame | None,
         boxes: Sequence[Detection] | None = None,
+        imu: Imu | None = None,
+        bumper: Sequence[bool] | None = None,
     ) -> PerceptionTick:
-        """Predict with the odometry increment; process ``frame`` if it is new (its stamp differs
-        from the last one processed). boxes: brick boxes for this frame (overrides the
-        detector; for ground-truth boxes in measurements)."""
+        """Predict with the odometry increment (heading from the gyro when ``imu`` is given;
+        translation distrusted while the wheels slip, dropped while the base is stuck); process ``frame`` if it is new (its stamp
+        differs from the last one processed). boxes: brick boxes for this frame (overrides the
+        detector; for ground-truth boxes in measurements); imu: the newest gyro reading;
+        bumper: the bumper switches (left, centre, right) pressed now."""
         odom = np.asarray(odometry.pose, dtype=float)
+        gyro_yaw = self._gyro_increment(imu)
+        slipping = False
         if self._odom is not None:
-            self.filter.predict(relative_motion(self._odom, odom))
+            motion = relative_motion(self._odom, odom)
+            last = odometry.stamp if self._odom_stamp is None else self._odom_stamp
+            dt = max(0.0, odometry.stamp - last)
+            if imu is not None or bumper is not None:
+                slipping = self.slip_detector.update(
+                    (float(motion[0]), float(motion[1]), float(motion[2])),
+                    gyro_yaw,
+                    dt,
+                    bool(bumper is not None and any(bumper)),
+                )
+            self.filter.predict(
+                motion,
+                gyro_yaw=gyro_yaw,
+                dt=dt,
+                slip=slipping,
+                stuck=self.slip_detector.stuck,
+            )
         self._odom = odom
+        self._odom_stamp = float(odometry.stamp)
         if frame is None or frame.stamp == self._frame_stamp:
-            return PerceptionTick(odometry.stamp, self.pose, self.filter.std)
+            return PerceptionTick(odometry.stamp, self.pose, self.filter.std, slip=slipping)
         self._frame_stamp = frame.stamp
         k = intrinsics_of(frame)
         fix, tags = self.pose_fix(frame, k)
         accepted = False
         if fix is not None:
+            if imu is not None or bumper is not None:
+                claim = self.slip_detector.fix((float(fix[0][0]), float(fix[0][1])))
+                if claim is not None:
+                    # The wheels' claim since the last fix was slip: the estimate may be off by
+                    # that much, so the fix is not gated away.
+                    self.filter.inflate(claim)
+                slipping = self.slip_detector.slipping
             accepted = self.filter.update(fix[0], fix[1])
         bricks = self.bricks(frame, k, boxes)
         return PerceptionTick(
@@ -234,6 +316,7 @@ class PerceptionPipeline:
             fix=None if fix is None else fix[0],
             fix_accepted=accepted,
             bricks=bricks,
+            slip=slipping,
         )
 
     def pose_fix(

@@ -14,8 +14,11 @@ real controllers do:
 
 Sensors: :meth:`camera` renders RGB-D lazily (only when asked, at most ``camera_rate`` frames per
 simulated second, at a configurable resolution); :meth:`odometry` integrates the wheel encoders
-(not ground truth: it drifts like a real Kobuki's); :meth:`joint_states` reads the joint sensors;
-:meth:`time` is the scene's simulated time.
+(not ground truth: it drifts like a real Kobuki's); :meth:`imu` samples the MuJoCo ``gyro``
+sensor (site ``imu`` on the base) at the Kobuki's rate with white noise and a slowly drifting bias
+(:class:`GyroModel`, drawn from the robot's own seeded generator) and integrates its yaw on board
+as the Kobuki does; :meth:`joint_states` reads the joint sensors; :meth:`time` is the scene's
+simulated time.
 
 Ground truth reaches callers only through the methods named ``oracle_*``. They are for the
 oracle perception level, benchmarks and tests, never for code that must run on hardware.
@@ -27,7 +30,9 @@ Stepping: a runner calls :func:`step_robots` (or, per robot, :meth:`TwinRobot.ap
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -47,13 +52,14 @@ from pgswarm.robot import (
     BASE_LIMITS,
     BaseLimits,
     CameraFrame,
+    Imu,
     JointStates,
     Odometry,
     Robot,
 )
 from pgswarm.sim.scene import Scene
 
-__all__ = ["FINGER_SPEED", "JOINT_NAMES", "TwinRobot", "step_robots"]
+__all__ = ["FINGER_SPEED", "JOINT_NAMES", "KOBUKI_GYRO", "GyroModel", "TwinRobot", "step_robots"]
 
 FINGER_SPEED: float = 1.0
 """Rate limit of each finger's position target [m/s] (URDF finger velocity limit)."""
@@ -68,6 +74,35 @@ JOINT_NAMES: tuple[str, ...] = (
     "tilt",
 )
 """Joints reported by :meth:`TwinRobot.joint_states`, in this order."""
+
+
+@dataclass(frozen=True)
+class GyroModel:
+    """Noise of the base's yaw-rate gyro (what :meth:`TwinRobot.imu` adds to MuJoCo's exact one).
+
+    rate: samples per second [Hz]; noise_density: white rate noise [rad/s/sqrt(Hz)] over
+    bandwidth [Hz] (per-sample std = noise_density * sqrt(bandwidth)); bias_std: std of the
+    residual bias left after the at-rest calibration, drawn once per reset [rad/s]; bias_walk:
+    bias random walk [rad/s/sqrt(s)]; full_scale: the reading saturates at +-full_scale [rad/s].
+    The figures are in ``assets/models/locobot_px100/README.md`` with their sources.
+    """
+
+    rate: float = 50.0
+    noise_density: float = math.radians(0.03)
+    bandwidth: float = 25.0
+    bias_std: float = math.radians(0.05)
+    bias_walk: float = math.radians(0.005)
+    full_scale: float = math.radians(110.0)
+
+    @property
+    def sample_std(self) -> float:
+        """Std of the white noise of one sample [rad/s]."""
+        return self.noise_density * math.sqrt(self.bandwidth)
+
+
+KOBUKI_GYRO = GyroModel()
+"""The Kobuki's gyro: 50 Hz, 110 deg/s full scale (Kobuki specification); noise and bias are
+datasheet-class assumptions for a MEMS rate gyro (README, "Gyro")."""
 
 
 def _toward(current: float, target: float, max_step: float) -> float:
@@ -87,6 +122,9 @@ class TwinRobot(Robot):
             frame until 1 / camera_rate has passed.
         depth: render the aligned depth image too.
         limits: base speed and acceleration limits.
+        gyro: the gyro's noise model, or None for a robot without one (:meth:`imu` -> None).
+        rng: the generator of the gyro's noise (None: one seeded from the scene's seed and the
+            robot's name, so a run is reproducible and robots do not share noise).
     """
 
     def __init__(
@@ -97,6 +135,8 @@ class TwinRobot(Robot):
         camera_rate: float = 15.0,
         depth: bool = True,
         limits: BaseLimits = BASE_LIMITS,
+        gyro: GyroModel | None = KOBUKI_GYRO,
+        rng: np.random.Generator | None = None,
     ):
         super().__init__(name)
         if not (math.isfinite(camera_rate) and camera_rate > 0):
@@ -119,6 +159,9 @@ class TwinRobot(Robot):
         self._jvel = {
             j: int(model.sensor_adr[model.sensor(f"{prefix}{j}_vel").id]) for j in JOINT_NAMES
         }
+        self.gyro = gyro
+        self._rng = rng or np.random.default_rng((int(scene.seed), zlib.crc32(name.encode())))
+        self._gyro_adr = int(model.sensor_adr[model.sensor(prefix + "gyro").id])
         self._bumper_geom = int(model.geom(prefix + "bumper_collision").id)
         self._floor_geom = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._renderer: object | None = None
@@ -143,6 +186,11 @@ class TwinRobot(Robot):
         self._enc = self._encoders()
         self._enc_time = self.scene.time
         self._frame: CameraFrame | None = None
+        self._imu: Imu | None = None
+        self._imu_yaw = 0.0
+        self._gyro_bias = (
+            0.0 if self.gyro is None else float(self._rng.normal(0, self.gyro.bias_std))
+        )
 
     def close(self) -> None:
         """Free the camera's GL context (if one was made)."""
@@ -211,6 +259,28 @@ class TwinRobot(Robot):
         )
         if elapsed > 0:
             self._odom_twist = (ds / elapsed, dyaw / elapsed)
+        self._sample_gyro()
+
+    def _sample_gyro(self) -> None:
+        """Take a gyro sample if 1 / rate has passed since the last one: MuJoCo's yaw rate (z of
+        the ``gyro`` sensor, site frame = base frame) + bias + white noise, saturated; the
+        on-board yaw integrates the samples (trapezoid rule), as the Kobuki's does."""
+        g = self.gyro
+        if g is None:
+            return
+        now = self.scene.time
+        last = self._imu
+        if last is not None and now - last.stamp < 1.0 / g.rate - 1e-9:
+            return
+        dt = 0.0 if last is None else now - last.stamp
+        if dt > 0:
+            self._gyro_bias += g.bias_walk * math.sqrt(dt) * float(self._rng.normal())
+        true_rate = float(self.scene.data.sensordata[self._gyro_adr + 2])
+        noisy = true_rate + self._gyro_bias + g.sample_std * float(self._rng.normal())
+        rate = min(max(noisy, -g.full_scale), g.full_scale)
+        if last is not None:
+            self._imu_yaw = wrap(self._imu_yaw + 0.5 * (last.yaw_rate + rate) * dt)
+        self._imu = Imu(yaw_rate=rate, stamp=now, yaw=self._imu_yaw)
 
     def _encoders(self) -> tuple[float, float]:
         data = self.scene.data.sensordata
@@ -249,6 +319,11 @@ class TwinRobot(Robot):
         """Wheel odometry integrated from the encoders since :meth:`reset` (starts at 0, 0, 0)."""
         x, y, yaw = (float(v) for v in self._odom_pose)
         return Odometry(pose=(x, y, yaw), twist=self._odom_twist, stamp=self._enc_time)
+
+    def _read_imu(self) -> Imu | None:
+        """The newest gyro sample (None without a gyro or before the first :meth:`sense`); yaw
+        starts at 0 at :meth:`reset`, like the odometry."""
+        return self._imu
 
     def joint_states(self) -> JointStates:
         """Positions [rad or m] and velocities of :data:`JOINT_NAMES` from the joint sensors."""
