@@ -254,7 +254,11 @@ class CameraPerception:
             if frame is not None:
                 self._frame_time = now
                 boxes = self.detector.detect(frame.rgb)[0]
-        tick = self.pipeline.tick(odom, frame, boxes)
+        # The gyro and the bumper let the filter take its heading from the gyro and notice
+        # wheel slip (pgswarm.perception.slip).
+        tick = self.pipeline.tick(
+            odom, frame, boxes, imu=self.robot.imu(), bumper=self.robot.bumper()
+        )
         self._keep_inside()
         if now - self._last_fix > cfg.lost_after:
             self._doubt()

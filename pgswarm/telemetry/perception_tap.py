@@ -4,7 +4,7 @@
 :class:`~pgswarm.perception.pipeline.PerceptionPipeline` (every attribute is the pipeline's own)
 and, around each :meth:`~pgswarm.perception.pipeline.PerceptionPipeline.tick`, reports:
 
-- the inputs: the odometry pose (exact floats), and when the tick processed a new frame, that
+- the inputs: the odometry pose (exact floats), the gyro reading and the bumper, and when the tick processed a new frame, that
   frame (the recorder writes it losslessly: ``rgb8`` colour, ``32FC1`` depth, the camera matrix in
   ``CameraInfo``) with its stamp and the pan/tilt at capture;
 - ``adjust``: the filter's mean and covariance when something outside the pipeline changed them
@@ -27,9 +27,9 @@ import numpy as np
 
 from pgswarm.perception.detector.boxes import Detection
 from pgswarm.perception.pipeline import PerceptionPipeline, PerceptionTick
-from pgswarm.robot import CameraFrame, Odometry
+from pgswarm.robot import CameraFrame, Imu, Odometry
 
-__all__ = ["PipelineTap", "Sink", "detections_list", "pipeline_config", "tick_dict"]
+__all__ = ["PipelineTap", "Sink", "detections_list", "imu_list", "pipeline_config", "tick_dict"]
 
 Sink = Callable[[dict[str, Any], CameraFrame | None], None]
 """Receives (the tick record, the new frame the tick processed or None)."""
@@ -37,6 +37,11 @@ Sink = Callable[[dict[str, Any], CameraFrame | None], None]
 
 def _floats(values: Any) -> list[float]:
     return [float(v) for v in np.asarray(values, float).reshape(-1)]
+
+
+def imu_list(imu: Imu) -> list[float | None]:
+    """A gyro reading as [yaw_rate [rad/s], stamp [s], yaw [rad] or None] (exact floats)."""
+    return [float(imu.yaw_rate), float(imu.stamp), None if imu.yaw is None else float(imu.yaw)]
 
 
 def detections_list(boxes: Sequence[Detection] | None) -> list[list[float]] | None:
@@ -115,15 +120,17 @@ class PipelineTap:
         odometry: Odometry,
         frame: CameraFrame | None,
         boxes: Sequence[Detection] | None = None,
+        imu: Imu | None = None,
+        bumper: Sequence[bool] | None = None,
     ) -> PerceptionTick:
-        """The pipeline's tick, reported."""
+        """The pipeline's tick, reported (the gyro reading and the bumper with the inputs)."""
         f = self._inner.filter
         adjust = None
         if self._last is not None and not (
             np.array_equal(f.mean, self._last[0]) and np.array_equal(f.cov, self._last[1])
         ):
             adjust = {"mean": _floats(f.mean), "cov": [_floats(r) for r in f.cov]}
-        out = self._inner.tick(odometry, frame, boxes)
+        out = self._inner.tick(odometry, frame, boxes, imu=imu, bumper=bumper)
         self._last = (f.mean.copy(), f.cov.copy())
         new = frame if out.new_frame else None
         record = {
@@ -133,6 +140,8 @@ class PipelineTap:
             "pan": None if new is None else float(new.pan),
             "tilt": None if new is None else float(new.tilt),
             "adjust": adjust,
+            "imu": None if imu is None else imu_list(imu),
+            "bumper": None if bumper is None else [bool(b) for b in bumper],
             "detections": detections_list(boxes) if new is not None else None,
             "estimate": tick_dict(out),
         }

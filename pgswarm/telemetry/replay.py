@@ -38,7 +38,7 @@ import numpy as np
 from pgswarm.errors import InputError
 from pgswarm.perception.detector.boxes import Detection
 from pgswarm.perception.pipeline import PerceptionPipeline, PipelineConfig
-from pgswarm.robot import CameraFrame, Odometry
+from pgswarm.robot import CameraFrame, Imu, Odometry
 from pgswarm.telemetry import ros
 from pgswarm.telemetry.perception_tap import detections_list, tick_dict
 from pgswarm.telemetry.reader import Record, Scan, read_messages
@@ -314,7 +314,10 @@ def _replay_tick(
             tilt=float(record["tilt"]),
         )
         boxes = detect(frame.rgb)
-    out = pipeline.tick(odom, frame, boxes)
+    imu = record.get("imu")
+    gyro = None if imu is None else Imu(float(imu[0]), float(imu[1]), imu[2])
+    bumper = record.get("bumper")
+    out = pipeline.tick(odom, frame, boxes, imu=gyro, bumper=bumper)
     return {
         "detections": detections_list(boxes) if out.new_frame else None,
         "estimate": tick_dict(out),
