@@ -72,7 +72,7 @@ def run(
     scenario's push time; it adds 1.5 s approach and 3 s reversing)."""
     import mujoco
 
-    from pgswarm.commands.perception import _look_at_tag, _waypoint
+    from pgswarm.commands.perception import _look_at_tag, _waypoint, drive_route
     from pgswarm.core.geometry import compose
     from pgswarm.perception.pipeline import PerceptionPipeline
     from pgswarm.perception.tag_map import TagMap
@@ -108,14 +108,7 @@ def run(
                 v = 0.3 if t < total - 3.0 else -0.15
                 robot.set_base_twist(v, 0.0)
             else:
-                pose = robot.oracle_pose()
-                offset = target - pose[:2]
-                if np.linalg.norm(offset) < 0.15:
-                    target = _waypoint(rng, half, 0.4)
-                    offset = target - pose[:2]
-                bearing = wrap(math.atan2(offset[1], offset[0]) - pose[2])
-                w = float(np.clip(2.0 * bearing, -1.2, 1.2))
-                robot.set_base_twist(0.25 * max(0.0, math.cos(bearing)) ** 2, w)
+                target = drive_route(robot, target, rng, half)
             if scenario == "wall":
                 robot.set_pan_tilt(*_aim(pipeline.pose, tag_centres[:1], tag_facing[:1]))
             elif t % 5.0 < 3.0:

@@ -164,6 +164,24 @@ def _waypoint(rng: np.random.Generator, half: np.ndarray, margin: float) -> np.n
     return rng.uniform(-(half - margin), half - margin)
 
 
+def drive_route(
+    robot: Any, target: np.ndarray, rng: np.random.Generator, half: np.ndarray
+) -> np.ndarray:
+    """One control tick of the localisation route: drive toward ``target`` (x, y) [m] by the
+    true pose (the route is the benchmark's, not the robot's decision), a new random waypoint
+    0.4 m inside the walls (``half``: the arena's half size [m]) once within 0.15 m of it.
+    Returns the target now."""
+    pose = robot.oracle_pose()
+    offset = target - pose[:2]
+    if np.linalg.norm(offset) < 0.15:
+        target = _waypoint(rng, half, 0.4)
+        offset = target - pose[:2]
+    bearing = wrap(math.atan2(offset[1], offset[0]) - pose[2])
+    w = float(np.clip(2.0 * bearing, -1.2, 1.2))
+    robot.set_base_twist(0.25 * max(0.0, math.cos(bearing)) ** 2, w)
+    return target
+
+
 def _look_at_tag(estimate: np.ndarray, tags: np.ndarray, t: float) -> tuple[float, float]:
     """Pan/tilt [rad] that look at the nearest wall tag within the pan range, as seen from the
     robot's *estimated* pose (what a real robot can do: it knows the tag map and its estimate);
@@ -221,15 +239,7 @@ def measure_localization(
     try:
         for i in range(steps):
             t = i * control_dt
-            pose = robot.oracle_pose()
-            offset = target - pose[:2]
-            if np.linalg.norm(offset) < 0.15:
-                target = _waypoint(rng, half, 0.4)
-                offset = target - pose[:2]
-            bearing = wrap(math.atan2(offset[1], offset[0]) - pose[2])
-            w = float(np.clip(2.0 * bearing, -1.2, 1.2))
-            v = 0.25 * max(0.0, math.cos(bearing)) ** 2
-            robot.set_base_twist(v, w)
+            target = drive_route(robot, target, rng, half)
             if t % 5.0 < 3.0:
                 robot.set_pan_tilt(*_look_at_tag(pipeline.pose, tag_centres, t))
             else:
