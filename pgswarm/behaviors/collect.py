@@ -179,7 +179,6 @@ class Collect:
         self._field_hi = field.high.tolist()
         self._slots: list[list[float]] = []
         self._belief = np.zeros(0, np.int8)
-        self._belief_at = np.zeros(0, np.int64)  # behaviour tick each slot's belief was set
         # behaviour tick each slot was last seen holding a brick of the item (NEVER: not so
         # at its last sighting)
         self._item_at = np.zeros(0, np.int64)
@@ -187,7 +186,6 @@ class Collect:
         if destination != FIELD:
             self._slots = skills.slots(destination).tolist()
             self._belief = np.full(len(self._slots), SLOT_UNSEEN, np.int8)
-            self._belief_at = np.zeros(len(self._slots), np.int64)
             self._item_at = np.full(len(self._slots), NEVER, np.int64)
             self._blocked_until = np.zeros(len(self._slots), np.int64)
         else:
@@ -493,7 +491,6 @@ class Collect:
         if result is Status.SUCCESS:
             if self.destination != FIELD:
                 self._belief[self._slot] = SLOT_OCCUPIED
-                self._belief_at[self._slot] = self._clock
                 self._item_at[self._slot] = self._clock
             self.deliveries += 1
             self._go(Phase.SEEK)
@@ -651,7 +648,6 @@ class Collect:
         seen = self.skills.slot_states(self.destination)
         mask = seen != SLOT_UNSEEN
         self._belief[mask] = seen[mask]
-        self._belief_at[mask] = self._clock
         item = self.skills.slot_states(self.destination, self.item)
         self._item_at[item == SLOT_OCCUPIED] = self._clock
         self._item_at[item == SLOT_FREE] = NEVER
