@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +27,7 @@ import yaml
 
 from pgswarm.cli import main
 from pgswarm.commands.agent import _LockstepInbox
-from pgswarm.comms.secure import Packet, write_key
+from pgswarm.comms.secure import Packet
 from pgswarm.runner import RunOptions, run
 
 HARDWARE = Path(__file__).resolve().parents[2] / "hardware"
@@ -37,19 +37,6 @@ CLI = [sys.executable, "-m", "pgswarm.cli"]
 
 def _domain(offset: int) -> int:
     return 100 + (os.getpid() * 7 + offset) % 130
-
-
-def _fleet(tmp_path: Path, domain: int) -> Path:
-    """A copy of hardware/ (the twin fleet) with a fresh key outside any repository."""
-    hw = tmp_path / "hw"
-    shutil.copytree(HARDWARE, hw)
-    key = write_key(tmp_path / "fleet.key")
-    path = hw / "fleet_twin.yaml"
-    data = yaml.safe_load(path.read_text())
-    data["key_file"] = str(key)
-    data["network"]["domain_id"] = domain
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 def _serve(
@@ -116,9 +103,9 @@ def _finish(procs: list[subprocess.Popen[bytes]], timeout: float) -> list[int]:
     return codes
 
 
-def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path):
+def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path, twin_fleet: Callable[..., Path]):
     domain = _domain(1)
-    fleet = _fleet(tmp_path, domain)
+    fleet = twin_fleet(tmp_path, domain)
     server = _serve(tmp_path, domain, 1, "--duration", "10")
     agent = _agent(fleet, tmp_path, "locobot1", "--server-timeout", "3")
     _finish([server], timeout=150)
@@ -144,14 +131,16 @@ def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path):
     assert mine["packets"]["by_reason"]["forged"] == 0
 
 
-def test_one_agent_process_completes_the_mission_as_in_process(tmp_path: Path):
+def test_one_agent_process_completes_the_mission_as_in_process(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+):
     """The parity case of the default suite: serve + one agent process (one brick per row,
     seed 0) complete Brick Layering, and so does the in-process twin run of the same seed: the
     same bricks in the same rows, the same deliveries in order, times within a factor of 1.5
     (one robot: no neighbour poses or radio in the loop; what differs is the served twin's
     lock-step and its sensor path)."""
     domain = _domain(2)
-    fleet = _fleet(tmp_path, domain)
+    fleet = twin_fleet(tmp_path, domain)
     server = _serve(tmp_path, domain, 1, "--exit-when-done")
     agent = _agent(fleet, tmp_path, "locobot1")
     assert _finish([server, agent], timeout=300) == [0, 0]
@@ -168,8 +157,10 @@ def test_one_agent_process_completes_the_mission_as_in_process(tmp_path: Path):
     assert 1 / 1.5 <= mine["ticks"] / local.ticks <= 1.5
 
 
-def test_an_agent_without_the_fleet_key_does_not_start(tmp_path: Path):
-    fleet = _fleet(tmp_path, _domain(2))
+def test_an_agent_without_the_fleet_key_does_not_start(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+):
+    fleet = twin_fleet(tmp_path, _domain(2))
     data = yaml.safe_load(fleet.read_text())
     data["key_file"] = str(tmp_path / "missing.key")
     fleet.write_text(yaml.safe_dump(data))
@@ -177,13 +168,13 @@ def test_an_agent_without_the_fleet_key_does_not_start(tmp_path: Path):
 
 
 def test_make_key_and_fleet_checks_before_any_dds(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], twin_fleet: Callable[..., Path]
 ):
     key = tmp_path / "new" / "fleet.key"
     assert main(["agent", "--make-key", str(key)]) == 0
     assert key.stat().st_mode & 0o777 == 0o600 and len(bytes.fromhex(key.read_text())) == 32
     assert main(["agent", "--make-key", str(key)]) == 1  # never overwritten
-    fleet = _fleet(tmp_path, _domain(7))
+    fleet = twin_fleet(tmp_path, _domain(7))
     data = yaml.safe_load(fleet.read_text())
     data["arena"]["size"] = [3.0, 2.0]
     fleet.write_text(yaml.safe_dump(data))
@@ -269,14 +260,18 @@ def test_lockstep_inbox_hears_the_same_whatever_the_packets_timing():
 
 
 def _dds_run(
-    out: Path, offset: int, seed: int, hash_seeds: tuple[str, str, str]
+    twin_fleet: Callable[..., Path],
+    out: Path,
+    offset: int,
+    seed: int,
+    hash_seeds: tuple[str, str, str],
 ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Serve + 2 agent processes (radio range 1 m) of ``seed`` on DDS domain ``_domain(offset)``
     until all are done; ``hash_seeds``: the PYTHONHASHSEED of the server and of each agent
     process. Returns the server's and the agents' summaries."""
     out.mkdir()
     domain = _domain(offset)
-    fleet = _fleet(out, domain)
+    fleet = twin_fleet(out, domain)
     s = str(seed)
     server = _serve(out, domain, 2, "--exit-when-done", "--seed", s, hash_seed=hash_seeds[0])
     agents = [
@@ -294,7 +289,9 @@ _SAME_RUN = ("done", "ticks", "time", "plan", "epoch", "replans", "deliveries", 
 
 
 @pytest.mark.slow
-def test_parity_two_agent_processes_complete_as_in_process(tmp_path: Path):
+def test_parity_two_agent_processes_complete_as_in_process(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+):
     """Serve + 2 agent processes on loopback, lock-stepped, against the in-process twin runs.
 
     1. The same seed twice over DDS, every process with another PYTHONHASHSEED: the same run,
@@ -311,8 +308,10 @@ def test_parity_two_agent_processes_complete_as_in_process(tmp_path: Path):
        3,889.
     """
     seeds = (0, 1, 2)
-    dds = {k: _dds_run(tmp_path / f"seed{k}", 10 + k, k, ("11", "12", "13")) for k in seeds}
-    again, again_results = _dds_run(tmp_path / "seed0-again", 20, 0, ("21", "22", "23"))
+    dds = {
+        k: _dds_run(twin_fleet, tmp_path / f"seed{k}", 10 + k, k, ("11", "12", "13")) for k in seeds
+    }
+    again, again_results = _dds_run(twin_fleet, tmp_path / "seed0-again", 20, 0, ("21", "22", "23"))
     served, results = dds[0]
     print("DDS ticks", {k: v[0]["ticks"] for k, v in dds.items()}, "again", again["ticks"])
     assert again["ticks"] == served["ticks"] and again["robot_poses"] == served["robot_poses"]
@@ -349,9 +348,11 @@ def test_parity_two_agent_processes_complete_as_in_process(tmp_path: Path):
 
 
 @pytest.mark.slow
-def test_killing_one_agent_process_the_other_finishes(tmp_path: Path):
+def test_killing_one_agent_process_the_other_finishes(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+):
     domain = _domain(5)
-    fleet = _fleet(tmp_path, domain)
+    fleet = twin_fleet(tmp_path, domain)
     server = subprocess.Popen(
         [
             *CLI,
@@ -400,11 +401,11 @@ def test_killing_one_agent_process_the_other_finishes(tmp_path: Path):
 
 
 @pytest.mark.slow
-def test_camera_perception_runs_over_dds(tmp_path: Path):
+def test_camera_perception_runs_over_dds(tmp_path: Path, twin_fleet: Callable[..., Path]):
     """The real robots' perception level (AprilTags, the brick detector, depth) on the served
     twin's images: it ticks every control period, aims the camera and drives."""
     domain = _domain(6)
-    fleet = _fleet(tmp_path, domain)
+    fleet = twin_fleet(tmp_path, domain)
     server = _serve(tmp_path, domain, 1, "--duration", "6", "--camera-rate", "5")
     agent = _agent(fleet, tmp_path, "locobot1", "--perception", "camera", "--server-timeout", "5")
     _finish([server], timeout=300)

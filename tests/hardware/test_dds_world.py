@@ -16,16 +16,15 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 import yaml
 
-from pgswarm.comms.secure import write_key
 from pgswarm.errors import ConfigError
 from pgswarm.runner import RunOptions, build
 
@@ -34,19 +33,6 @@ ENV = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1", "OMP_WAIT_POLIC
 CLI = [sys.executable, "-m", "pgswarm.cli"]
 FAST_DOMAIN = 230
 SLOW_DOMAIN = 231
-
-
-def _fleet(tmp_path: Path, domain: int, **network: object) -> Path:
-    """A copy of hardware/ (the twin fleet) on ``domain``, a key outside any repository."""
-    hw = tmp_path / "hw"
-    shutil.copytree(HARDWARE, hw)
-    path = hw / "fleet_twin.yaml"
-    data = yaml.safe_load(path.read_text())
-    data["key_file"] = str(write_key(tmp_path / "fleet.key"))
-    data["network"]["domain_id"] = domain
-    data["network"].update(network)
-    path.write_text(yaml.safe_dump(data))
-    return path
 
 
 def _serve(tmp_path: Path, domain: int, agents: int, *extra: str) -> subprocess.Popen[bytes]:
@@ -93,12 +79,12 @@ def _opts(fleet: Path | None, **kw: object) -> RunOptions:
     return RunOptions("brick_layering", **base)  # type: ignore[arg-type]
 
 
-def test_the_world_contract_over_dds(tmp_path: Path) -> None:
+def test_the_world_contract_over_dds(tmp_path: Path, twin_fleet: Callable[..., Path]) -> None:
     from pgswarm.hardware.dds import DdsNode
     from pgswarm.hardware.dds_world import DdsWorld, HardwareWorldError
     from pgswarm.hardware.ros_types import ros_types, time_msg
 
-    fleet = _fleet(tmp_path, FAST_DOMAIN)
+    fleet = twin_fleet(tmp_path, FAST_DOMAIN)
     server = _serve(tmp_path, FAST_DOMAIN, 1, "--duration", "20")
     try:
         run = build(_opts(fleet, seed=3))
@@ -162,17 +148,19 @@ def test_the_world_contract_over_dds(tmp_path: Path) -> None:
     assert [r["tick"] for r in served["removed"]] == [40]
 
 
-def test_fleet_and_option_errors_name_the_key(tmp_path: Path) -> None:
+def test_fleet_and_option_errors_name_the_key(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+) -> None:
     with pytest.raises(ConfigError, match="--fleet"):
         build(_opts(None))
-    fleet = _fleet(tmp_path, FAST_DOMAIN)
+    fleet = twin_fleet(tmp_path, FAST_DOMAIN)
     with pytest.raises(ConfigError, match=r"robots.*locobot4"):
         build(_opts(fleet, agents=5))
     with pytest.raises(ConfigError, match=r"--events.*operator"):
         build(_opts(fleet, events=("remove-red@step1",)))
     with pytest.raises(ConfigError, match="layout"):
         build(_opts(fleet, layout="large"))
-    bad = _fleet(tmp_path / "b", FAST_DOMAIN, area_counts_topic="/no good")
+    bad = twin_fleet(tmp_path / "b", FAST_DOMAIN, area_counts_topic="/no good")
     with pytest.raises(ConfigError, match=r"network\.area_counts_topic"):
         build(_opts(bad))
     real = yaml.safe_load(fleet.read_text())
@@ -183,8 +171,10 @@ def test_fleet_and_option_errors_name_the_key(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_pgswarm_run_on_served_twin_robots_completes(tmp_path: Path) -> None:
-    fleet = _fleet(tmp_path, SLOW_DOMAIN)
+def test_pgswarm_run_on_served_twin_robots_completes(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+) -> None:
+    fleet = twin_fleet(tmp_path, SLOW_DOMAIN)
     server = _serve(tmp_path, SLOW_DOMAIN, 2, "--duration", "1200")
     started = time.perf_counter()
     try:
@@ -229,12 +219,14 @@ def test_pgswarm_run_on_served_twin_robots_completes(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_real_time_world_without_an_area_sensor(tmp_path: Path) -> None:
+def test_real_time_world_without_an_area_sensor(
+    tmp_path: Path, twin_fleet: Callable[..., Path]
+) -> None:
     """Real robots' settings (wall clock, camera perception, no area sensor) on a twin served
     in real time: steps take the control period of wall time, and the counts are not faked."""
     from pgswarm.hardware.dds_world import DdsWorld
 
-    fleet = _fleet(tmp_path, SLOW_DOMAIN, use_sim_time=False, area_counts_topic=None)
+    fleet = twin_fleet(tmp_path, SLOW_DOMAIN, use_sim_time=False, area_counts_topic=None)
     server = _serve(
         tmp_path, SLOW_DOMAIN, 1, "--rate", "1", "--duration", "40", "--camera-rate", "5"
     )

@@ -4,34 +4,20 @@ closer than odometry + tags alone (issue #16; the benchmark prints the full tabl
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
+from collections.abc import Callable
 from types import ModuleType
 
 import numpy as np
 import pytest
 
-BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_localization.py"
-
-
-def _bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_localization", BENCH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(module)
-    finally:
-        sys.modules.pop(spec.name, None)
-    return module
-
 
 @pytest.mark.slow
-def test_wall_push_is_detected_and_the_estimate_does_not_drift() -> None:
+def test_wall_push_is_detected_and_the_estimate_does_not_drift(
+    benchmark_module: Callable[[str], ModuleType],
+) -> None:
     pytest.importorskip("mujoco")
-    bench = _bench()
+    bench = benchmark_module("bench_localization")
     before = bench.run("wall", 20.0, 1, (320, 240), use_imu=False)
     after = bench.run("wall", 20.0, 1, (320, 240), use_imu=True)
     p0, y0 = before.errors()

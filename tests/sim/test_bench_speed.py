@@ -4,31 +4,15 @@ anything: speed goals are the benchmark's printed ratios."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
+from collections.abc import Callable
 from types import ModuleType
 
 import pytest
 
-BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_twin_speed.py"
 
-
-def _bench() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("bench_twin_speed", BENCH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up
-    try:
-        spec.loader.exec_module(module)
-    finally:
-        sys.modules.pop(spec.name, None)
-    return module
-
-
-def test_bench_twin_speed_table_adds_up() -> None:
+def test_bench_twin_speed_table_adds_up(benchmark_module: Callable[[str], ModuleType]) -> None:
     pytest.importorskip("mujoco")
-    bench = _bench()
+    bench = benchmark_module("bench_twin_speed")
     from pgswarm.executive import Agent
     from pgswarm.sim.scene import Scene
 
