@@ -46,7 +46,7 @@ from __future__ import annotations
 import hashlib
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -54,7 +54,10 @@ from pgswarm.core.bricks import BrickEstimate, BrickObservation, PerceptionLevel
 from pgswarm.core.geometry import wrap
 from pgswarm.perception.extrinsics import camera_in_robot
 from pgswarm.perception.oracle import NOISE_MODEL_PATH, NoiseModel, OraclePerception
-from pgswarm.sim.twin_robot import TwinRobot
+
+if TYPE_CHECKING:  # annotations only: the hardware world's oracle level runs these
+    # sources on its DDS robots' ground-truth accessors, without MuJoCo
+    from pgswarm.sim.twin_robot import TwinRobot
 
 __all__ = [
     "FRAME_PERIOD",
