@@ -54,7 +54,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, get_args
@@ -69,6 +69,8 @@ from pgswarm.core.skills import FIELD
 from pgswarm.errors import ConfigError, PgswarmError, choices
 from pgswarm.executive import Agent, EventLog, SwarmProgram, plan_text
 from pgswarm.facts import BASE_RADIUS
+from pgswarm.planning import Action
+from pgswarm.planning.grounding import ground as ground_task
 from pgswarm.scenario import BRICK_COLORS, Layout, Scenario, load_scenario, slot_fit_error
 from pgswarm.world import World
 
@@ -474,34 +476,47 @@ def _counting(factory: BehaviorFactory, sink: list[tuple[str, str]]) -> Behavior
     return make
 
 
+def _collect_checks(
+    program: SwarmProgram, actions: Iterable[Action], key: str
+) -> dict[tuple[str, str], bool]:
+    """{(area, colour): full?} that ``actions``, done in order, leave in the world: a fill
+    leaves the area full of the item, an emptying none of it (a later action's check
+    replaces an earlier one's). Raises ConfigError for a behaviour other than collect."""
+    checks: dict[tuple[str, str], bool] = {}
+    for action in actions:
+        ground = program.mappings.ground_action(action)
+        params = ground.params
+        if ground.behavior != "collect":
+            raise ConfigError(f"cannot tell when '{ground.behavior}' is done in the world", key=key)
+        if params["source"] != FIELD:
+            checks[(params["source"], params["item"])] = False
+        if params["destination"] != FIELD:
+            checks[(params["destination"], params["item"])] = True
+    return checks
+
+
+def _counts_check(
+    program: SwarmProgram, checks: Mapping[tuple[str, str], bool]
+) -> Callable[[Mapping[tuple[str, str], int]], bool]:
+    sizes = program.area_sizes
+
+    def done(counts: Mapping[tuple[str, str], int]) -> bool:
+        return all(
+            (counts[(a, c)] >= sizes[a]) if full else (counts[(a, c)] == 0)
+            for (a, c), full in checks.items()
+        )
+
+    return done
+
+
 def _step_done_fn(program: SwarmProgram, k: int) -> Callable[[Mapping[tuple[str, str], int]], bool]:
     """Whether steps 1..k of the initial plan are complete in the world's area counts."""
     plan = program.plan_for(program.problem.initial)
     if plan is None or k > len(plan.steps):
         n = 0 if plan is None else len(plan.steps)
         raise ConfigError(f"event step {k}: the initial plan has {n} steps", key="--events")
-    checks: list[tuple[str, str, bool]] = []  # (area, colour, full?)
-    for step in plan.steps[:k]:
-        for action in step.actions:
-            ground = program.mappings.ground_action(action)
-            params = ground.params
-            if ground.behavior != "collect":
-                raise ConfigError(
-                    f"event step {k}: cannot tell when '{ground.behavior}' is done in the world",
-                    key="--events",
-                )
-            if params["destination"] != FIELD:
-                checks.append((params["destination"], params["item"], True))
-            if params["source"] != FIELD:
-                checks.append((params["source"], params["item"], False))
-    sizes = program.area_sizes
-
-    def done(counts: Mapping[tuple[str, str], int]) -> bool:
-        return all(
-            (counts[(a, c)] >= sizes[a]) if full else (counts[(a, c)] == 0) for a, c, full in checks
-        )
-
-    return done
+    actions = [a for step in plan.steps[:k] for a in step.actions]
+    return _counts_check(program, _collect_checks(program, actions, "--events"))
 
 
 class _Swarm:
@@ -998,15 +1013,32 @@ def build(opts: RunOptions) -> _Run:
 
 
 def _goal_check(program: SwarmProgram) -> Callable[[Mapping[tuple[str, str], int]], bool] | None:
-    """Whether the world's area counts hold the initial plan's effects; None when the world
-    cannot tell (no plan, or a behaviour whose effect the counts do not show)."""
+    """Whether the world's area counts hold the goal: the initial plan's effects, and each
+    goal atom that the initial state already holds as well (its achiever's check: area1
+    contains red is area1 full of red, whether or not the plan fills it); None when the
+    world cannot tell (no plan, a behaviour whose effect the counts do not show, or a goal
+    atom no action achieves in one way)."""
     plan = program.plan_for(program.problem.initial)
     if plan is None:
         return None
     try:
-        return _step_done_fn(program, len(plan.steps))
+        checks = _collect_checks(program, [a for s in plan.steps for a in s.actions], "goal")
+        grounded = ground_task(program.problem).actions
+        for atom in sorted(program.problem.goal_pos):
+            achieved = {
+                key: full
+                for ground in grounded
+                if atom in ground.add
+                for key, full in _collect_checks(program, [ground.action], "goal").items()
+                if full
+            }
+            if len(achieved) != 1:
+                return None
+            key = next(iter(achieved))
+            checks.setdefault(key, True)
     except ConfigError:
         return None
+    return _counts_check(program, checks)
 
 
 @dataclass(frozen=True)

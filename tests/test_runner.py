@@ -549,3 +549,24 @@ def test_a_replanning_storm_ends_the_run_instead_of_looping() -> None:
     outcome, ticks = loop(built)
     assert outcome == "replan_storm" and ticks <= 200
     assert summarise(built, outcome, ticks).outcome == "replan_storm"
+
+
+def test_the_world_check_covers_goal_atoms_the_initial_state_already_holds(tmp_path) -> None:
+    """A problem whose initial state says area1-3 are laid, in a world whose rows are empty:
+    the agents fill area4 (all their plan asks) and are done, but the world holds only area4,
+    so the run is goal_not_held, never completed."""
+    import shutil
+
+    from pgswarm.scenario import SCENARIOS_DIR
+
+    folder = tmp_path / "brick_layering"
+    shutil.copytree(SCENARIOS_DIR / "brick_layering", folder)
+    problem = (folder / "problem.pddl").read_text()
+    start = "(area1-contains red-brick) (area2-contains yellow-brick) (area3-contains green-brick)"
+    (folder / "problem.pddl").write_text(
+        problem.replace("(area1-empty) (area2-empty) (area3-empty)", start)
+    )
+    result = run(RunOptions(str(folder), layout="physical", agents=4, seed=1))
+    assert result.plans()[0].count("fill-area") == 1
+    assert result.outcome == "goal_not_held" and result.world_goal is False
+    assert result.area_counts == {"area4": {"white": 4}}
