@@ -163,7 +163,17 @@ STORM_REPLANS = 20
 handful of times in all)."""
 DEFAULT_PERIOD = 500
 """Deliveries are counted per period of this many ticks when no churn event sets the period."""
-LOGGED_KINDS = ("plan", "replan", "adopt", "step", "done", "unsolvable", "observe", "removal")
+LOGGED_KINDS = (
+    "plan",
+    "replan",
+    "adopt",
+    "step",
+    "done",
+    "unsolvable",
+    "observe",
+    "removal",
+    "row",
+)
 """Event kinds of the executive's log copied into the result (tokens and switches are not)."""
 
 
@@ -439,7 +449,7 @@ def prepare_scenario(scenario: Scenario, layout_name: str, bricks_per_area: int 
 class _Counted:
     """Wraps a behaviour to count its successes (the run's deliveries)."""
 
-    __slots__ = ("_inner", "_key", "_sink", "name", "observed", "removed")
+    __slots__ = ("_inner", "_key", "_sink", "name", "observed", "removed", "short")
 
     def __init__(self, inner: Behavior, key: tuple[str, str], sink: list[tuple[str, str]]):
         self._inner = inner
@@ -452,6 +462,9 @@ class _Counted:
         removed = getattr(inner, "removed", None)
         if removed is not None:
             self.removed = removed  # and the bricks it took out of rows
+        short = getattr(inner, "short", None)
+        if short is not None:
+            self.short = short  # and the rows it saw short
 
     @property
     def inner(self) -> Behavior:

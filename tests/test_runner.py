@@ -551,6 +551,47 @@ def test_a_replanning_storm_ends_the_run_instead_of_looping() -> None:
     assert summarise(built, outcome, ticks).outcome == "replan_storm"
 
 
+def test_a_twin_row_found_short_after_its_step_is_refilled(tmp_path) -> None:
+    """The swarm starts believing area1-3 laid (the problem's initial state; two bricks per
+    row), but area3 holds one green: the other lies in the field, as if knocked out. The
+    LoCoBot filling area4 sees area3 short from in front of it; its view is taken as a sensor
+    report of area3 (a 'row' event), the agent replans to refill area3 and the run completes
+    with every row full. Without the row watch it would finish with area3 short, and the
+    world check (which covers goal atoms the initial state holds) says goal_not_held."""
+    import shutil
+
+    from pgswarm.scenario import SCENARIOS_DIR
+
+    folder = tmp_path / "brick_layering"
+    shutil.copytree(SCENARIOS_DIR / "brick_layering", folder)
+    problem = (folder / "problem.pddl").read_text()
+    start = "(area1-contains red-brick) (area2-contains yellow-brick) (area3-contains green-brick)"
+    (folder / "problem.pddl").write_text(
+        problem.replace("(area1-empty) (area2-empty) (area3-empty)", start)
+    )
+    opts = RunOptions(
+        str(folder), world="twin", agents=1, seed=0, bricks_per_area=2, max_ticks=24_000
+    )
+    built = build(opts)
+    world = built.world
+    for colour, area, n in (("red", "area1", 2), ("yellow", "area2", 2), ("green", "area3", 1)):
+        slots = world.layout.areas[area].slots()
+        for handle, (x, y) in zip(world.brick_handles(colour)[:n], slots[:n], strict=True):
+            world.set_brick(handle, float(x), float(y), 0.0)
+    assert world.area_counts()[("area3", "green")] == 1
+    outcome, ticks = loop(built)
+    result = summarise(built, outcome, ticks)
+    rows = [e for e in result.log if e["kind"] == "row"]
+    assert rows and rows[0]["detail"] == "area3 green=1", rows
+    assert outcome == "completed", (outcome, result.area_counts)
+    assert result.area_counts == {
+        "area1": {"red": 2},
+        "area2": {"yellow": 2},
+        "area3": {"green": 2},
+        "area4": {"white": 2},
+    }
+
+
 def test_the_world_check_covers_goal_atoms_the_initial_state_already_holds(tmp_path) -> None:
     """A problem whose initial state says area1-3 are laid, in a world whose rows are empty:
     the agents fill area4 (all their plan asks) and are done, but the world holds only area4,

@@ -15,6 +15,12 @@ Optional: ``removed() -> list[tuple[str, str]]``, the (area, colour) of every br
 took out of a row since the last call, other than the bricks its own action is there to take
 out (its source area's item). The executive turns each into a removal token of the action that
 fills that row with that colour, so that the swarm's counts follow the world down as well as up.
+
+Optional: ``short() -> list[tuple[str, str]]``, the (area, colour) of rows that the robot's own
+views show holding fewer bricks of that colour than the row has slots (collect(): rows behind its
+destination, seen short for a while). The executive takes one brick off the count of a complete
+action that fills that row with that colour, so a row knocked short after it was finished is
+refilled.
 """
 
 from __future__ import annotations

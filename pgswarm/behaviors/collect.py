@@ -56,6 +56,15 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   whites were still in the grippers). Where the skills give sightings a lifetime
   (``Skills.sighting_lifetime``: the twin's 20 s), only sightings that recent count: other
   robots take bricks out of rows unseen; the flat world's rows change only by counted actions.
+- :meth:`Collect.short` reports what the robot sees of the rows behind its destination (filled
+  before it: the robot working at a row sees them over it): a row that, in ``SHORT_VIEWS``
+  whole views (``Skills.row_view``) over at least ``SHORT_TIME`` and none full of a colour,
+  holds fewer bricks of that colour than it has slots. The executive takes such a view as a
+  sensor report of that row when it contradicts the state (the state says the row contains
+  its colour): a brick knocked out of a finished row (pushed into the row behind, or onto the
+  floor, by a robot working at the next row) makes the swarm replan and refill the row,
+  instead of finishing with the row short while the tokens count it full. The flat world's
+  rows change only by counted actions (its ``row_view`` is None).
 - :meth:`Collect.stop` KEEPS a carried brick: the robot halts holding it. The next collect()
   delivers it if the colour matches its item, otherwise it discards it in the field first. A real
   robot cannot drop a brick in front of the target rows without spoiling them, and keeping it
@@ -96,6 +105,14 @@ WAIT_OFFSET = 1.0
 toward the field [m], so that they do not block the robots delivering there."""
 SHUN_RADIUS = 0.05
 """A seen brick within this of one that could not be picked counts as that brick [m]."""
+SHORT_VIEWS = 5
+"""A row behind the destination counts as short of a colour (:meth:`Collect.short`) after
+this many whole views of it (``Skills.row_view``, one per LOOK_EVERY) holding some bricks of
+that colour but fewer than its slots, none of the views between showing it full..."""
+SHORT_TIME = 10.0
+"""... spanning at least this long [s]: twice the ~5 s over which the pose estimate's error
+is correlated, so that one bad pose (the rows are 75 mm apart) does not make a full row look
+short."""
 
 
 NEVER = -(1 << 40)
@@ -205,6 +222,16 @@ class Collect:
         self._observed = 0
         self._visits = 0  # VISIT phases entered
         self._events_read = len(skills.events)  # skill events before this behaviour began
+        # Rows behind the destination, watched for bricks knocked out of them (short()).
+        self._watched: tuple[str, ...] = ()
+        if source == FIELD and destination != FIELD:
+            self._watched = tuple(
+                a for a in skills.areas() if destination in self._rows_in_front(skills, a)
+            )
+        self._short_time = _ticks(SHORT_TIME, dt)
+        # (area, colour) -> (behaviour tick of the first view of the streak, views in it)
+        self._short_streak: dict[tuple[str, str], tuple[int, int]] = {}
+        self._short_found: list[tuple[str, dict[str, int]]] = []
 
     def observed(self) -> int:
         """Successes that the robot's own sensing shows reached: the destination's slot count
@@ -230,6 +257,13 @@ class Collect:
         self._events_read = len(events)
         return out
 
+    def short(self) -> list[tuple[str, dict[str, int]]]:
+        """(area, {colour: bricks seen}) of each row behind the destination that the robot's
+        views show short of some colour (module doc), found since the last call: the latest
+        whole view, at every look (once a second) while the row stays so."""
+        out, self._short_found = self._short_found, []
+        return out
+
     @classmethod
     def from_params(
         cls, skills: Skills, params: Mapping[str, str], rng: np.random.Generator
@@ -253,6 +287,8 @@ class Collect:
         """Advance one control period; SUCCESS when a brick was delivered this tick."""
         self._clock += 1
         self._since += 1
+        if self._watched and self._clock % self._look == 0:
+            self._watch_rows()
         phase = self.phase
         if phase is Phase.SEEK:
             return self._seek()
@@ -641,6 +677,31 @@ class Collect:
             margin = min(0.3, 0.25 * (hi[k] - lo[k]))
             pts.append(lo[k] + margin + float(u[k]) * (hi[k] - lo[k] - 2 * margin))
         return (pts[0], pts[1])
+
+    def _watch_rows(self) -> None:
+        """Count what the robot sees of each watched row now (``Skills.row_view``): a whole
+        view of the row full of one colour ends its streaks of short views; otherwise each
+        colour it holds (fewer than the slots) adds to that colour's streak. A view that is
+        not whole changes nothing."""
+        for area in self._watched:
+            view = self.skills.row_view(area)
+            if view is None:
+                continue
+            size = len(self.skills.slots(area))
+            if any(n >= size for n in view.values()):
+                for colour in BRICK_COLORS:  # full of one colour: not short
+                    self._short_streak.pop((area, colour), None)
+                continue
+            short = False
+            for colour in BRICK_COLORS:
+                key = (area, colour)
+                if view.get(colour, 0) == 0:
+                    continue  # a colour the row does not hold says nothing of it
+                first, views = self._short_streak.get(key, (self._clock, 0))
+                self._short_streak[key] = (first, views + 1)
+                short |= views + 1 >= SHORT_VIEWS and self._clock - first >= self._short_time
+            if short:
+                self._short_found.append((area, dict(view)))
 
     def _look_at_slots(self) -> None:
         """Merge what the camera sees of the destination's slots now into the belief (any

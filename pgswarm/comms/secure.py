@@ -13,7 +13,8 @@ body
     optional pose (x [m], y [m], yaw [rad], stamp [s]: the sender's estimate, for neighbours'
     avoidance, as the twin's radio plays it), the epochs (id, depth, parent, the state's atoms,
     inherited actions, sensed_at, created_at), the digest (origin, prefix, gap serials), the
-    tokens, the optional external sensor reading, the total and the fingerprint. Every count
+    tokens, the optional sensor reading (a kind byte: 0 none, 1 the external sensor's, 2 a
+    robot's own view of a row; then time and counts), the total and the fingerprint. Every count
     and string has a stated bound (:class:`Limits`); a packet is at most
     :attr:`Limits.max_packet` bytes.
 
@@ -282,7 +283,7 @@ def _encode_body(
     if msg.reading is None:
         w.u8(0)
     else:
-        w.u8(1)
+        w.u8(2 if msg.reading.by_robot else 1)  # 2: a robot's own view (SensorReading.by_robot)
         w.i64(msg.reading.time)
         w.count(len(msg.reading.counts), lim.max_counts, "sensor counts")
         for (area, colour), n in sorted(msg.reading.counts.items()):
@@ -395,14 +396,17 @@ def _decode_body(
         seen = r.u32()
         tokens.append(Token(agent, serial, epoch, action, observed, removal, seen))
     reading = None
-    if r.flag():
+    kind = r.u8()
+    if kind > 2:
+        raise _DropError("malformed")
+    if kind:
         when = r.i64()
         counts: dict[tuple[str, str], int] = {}
         for _ in range(r.count(lim.max_counts)):
             area = r.text(lim.max_id)
             colour = r.text(lim.max_id)
             counts[(area, colour)] = r.i64()
-        reading = SensorReading(when, counts)
+        reading = SensorReading(when, counts, by_robot=kind == 2)
     total = r.u64()
     fingerprint = r.u64() if r.flag() else None
     if r.pos != len(body):

@@ -14,7 +14,8 @@ and know:
   what it holds (:meth:`Skills.holding`), place the held brick into a slot of an area
   (:meth:`Skills.place`) or put it down on the floor (:meth:`Skills.put_down`),
 - where a named region of the layout is (:meth:`Skills.region`, the map it was given) and which
-  slots of an area it can see as occupied or free right now (:meth:`Skills.slot_states`).
+  slots of an area it can see as occupied or free right now (:meth:`Skills.slot_states`), and how
+  many bricks of each colour a whole row it sees holds (:meth:`Skills.row_view`).
 
 A world exposes no global state through this protocol: no other robot's pose, no brick it
 cannot see. Multi-tick skills (pick, place, put_down) are called once per tick with the same
@@ -166,4 +167,12 @@ class Skills(Protocol):
 
         colour: only a brick of this colour makes a slot occupied (a slot holding another
         colour is then free); None: any brick does."""
+        ...
+
+    def row_view(self, area: str) -> dict[str, int] | None:
+        """Bricks of each colour seen lying seated in ``area`` now, {colour: n}, when the
+        robot sees the whole row well enough to count it (every slot in view, near enough,
+        no neighbour in the line of sight); else None. A world whose rows change only by the
+        robots' counted actions (the flat world) returns None: there is nothing to count
+        that the tokens do not already know."""
         ...

@@ -116,6 +116,7 @@ class Agent:
         self._behavior_action: GroundAction | None = None
         self._observed: Callable[[], int] | None = None  # the behaviour's observed(), if any
         self._removed: Callable[[], list[tuple[str, str]]] | None = None  # its removed()
+        self._short: Callable[[], list[tuple[str, dict[str, int]]]] | None = None  # its short()
         self._observed_sent: dict[tuple[str, str], int] = {}
         self._unsolvable_logged = False
         # M_pred, grounded: atoms, their truth values and which counts each one reads.
@@ -222,6 +223,10 @@ class Agent:
     def sensed(self, area: str) -> bool:
         """Whether a fresh sensor report observed ``area``."""
         return self._reading is not None and area in self._reading_totals
+
+    def viewed(self, area: str) -> bool:
+        """Whether the fresh report observed ``area`` and is a robot's own view of it."""
+        return self._reading is not None and self._reading.by_robot and self.sensed(area)
 
     # ------------------------------------------------------------------ the loop
 
@@ -353,6 +358,7 @@ class Agent:
             self._behavior_action = ground
             self._observed = getattr(self._behavior, "observed", None)
             self._removed = getattr(self._behavior, "removed", None)
+            self._short = getattr(self._behavior, "short", None)
         status = self._behavior.tick()
         if self._observed is not None:
             seen = self._observed()
@@ -361,6 +367,9 @@ class Agent:
         if self._removed is not None:
             for area, colour in self._removed():
                 self._remove(area, colour, now)
+        if self._short is not None:
+            for area, view in self._short():
+                self._row_seen(area, view, now)
         if status is Status.SUCCESS:
             token = Token(self.agent_id, self._serial, self.record.id, ground.key)
             self._serial += 1
@@ -412,6 +421,37 @@ class Agent:
                         now, self.agent_id, "removal", f"{ground.key} epoch={token.epoch}"
                     )
 
+    def _row_seen(self, area: str, view: Mapping[str, int], now: int) -> None:
+        """[choice] The robot's own whole view of a row ({world colour: bricks}; collect's row
+        watch: a row behind its destination seen short for a while) counts as a sensor report
+        of that one area when it would change the state, e.g. the initial state says
+        "area2 contains yellow" and the row holds three yellows of four: the agent then
+        replans from the state the view shows (M_pred's ``viewed`` branch), like after the
+        paper's external sensor, and the report is relayed to the swarm with the tokens.
+        A view that changes nothing is dropped (a fresh report is evaluated until the next
+        replan, so an idle one would freeze the area's predicates), and so is one while an
+        external report is fresh (it may cover more areas)."""
+        if self._reading is not None or now <= self._last_reading_time:
+            return
+        if now <= self.record.sensed_at:
+            return
+        colours = sorted(set(self.program.mappings.objects.values()) | set(view))
+        counts = {(area, c): int(view.get(c, 0)) for c in colours}
+        reading = SensorReading(now, counts, by_robot=True)
+        before = [bool(self._preds[i].value.fn(self)) for i in self._sensor_preds]
+        self._reading = reading
+        self._reading_totals = {area: sum(reading.counts.values())}
+        try:
+            after = [bool(self._preds[i].value.fn(self)) for i in self._sensor_preds]
+        finally:
+            self._reading, self._reading_totals = None, {}
+        if after == before:
+            return
+        if self.log is not None:
+            seen = " ".join(f"{c}={n}" for (_, c), n in sorted(reading.counts.items()) if n)
+            self.log.record(now, self.agent_id, "row", f"{area} {seen or 'empty'}")
+        self.sense_external(reading)
+
     def _stop_behavior(self) -> None:
         if self._behavior is not None:
             self._behavior.stop()
@@ -419,6 +459,7 @@ class Agent:
             self._behavior_action = None
             self._observed = None
             self._removed = None
+            self._short = None
 
     # ------------------------------------------------------------------ completion
 

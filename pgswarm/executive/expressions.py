@@ -23,6 +23,8 @@ Calls::
     sensor(area1, ?item)       bricks of that item's world colour in area1 in the latest fresh
                                external sensor report (0 when none); sensor(area1): all colours
     sensed(area1)              1 when a fresh sensor report observed area1
+    viewed(area1)              1 when that report is a robot's own whole view of area1 (its row
+                               watch), not the external sensor's
     if(cond, a, b)             a when cond is non-zero, else b
 
 Names are PDDL names (letters, digits, '_' and inner '-'); ``?x`` are parameters of the mapped
@@ -75,16 +77,22 @@ class EvalContext(Protocol):
         """Whether a fresh sensor report observed ``area``."""
         ...
 
+    def viewed(self, area: str) -> bool:
+        """Whether the fresh report observed ``area`` and is a robot's own view."""
+        ...
+
 
 @dataclass(frozen=True)
 class FixedContext:
     """An :class:`EvalContext` over fixed data: for evaluating mappings outside a run (tools,
     tests). counts: ground action text -> tokens; init: atoms (text) true initially;
-    reading: (area, world colour) -> bricks of a sensor report, or None for no report."""
+    reading: (area, world colour) -> bricks of a sensor report, or None for no report;
+    by_robot: the report is a robot's own view."""
 
     counts: Mapping[str, int] = field(default_factory=dict)
     init_atoms: frozenset[str] = frozenset()
     reading: Mapping[tuple[str, str], int] | None = None
+    by_robot: bool = False
 
     def count(self, action: str) -> int:
         return self.counts.get(action, 0)
@@ -101,6 +109,9 @@ class FixedContext:
 
     def sensed(self, area: str) -> bool:
         return self.reading is not None and any(a == area for a, _ in self.reading)
+
+    def viewed(self, area: str) -> bool:
+        return self.by_robot and self.sensed(area)
 
 
 @dataclass(frozen=True)
@@ -136,7 +147,7 @@ _TOKEN = re.compile(
     r"\s*(?:(?P<num>\d+)|(?P<name>\??[A-Za-z_][A-Za-z0-9_]*(?:-[A-Za-z0-9_]+)*)"
     r"|(?P<op>==|!=|>=|<=|[-+*<>(),]))"
 )
-_CALLS = ("count", "init", "size", "sensor", "sensed", "if")
+_CALLS = ("count", "init", "size", "sensor", "sensed", "viewed", "if")
 _CMP = ("==", "!=", ">=", "<=", ">", "<")
 
 
@@ -388,6 +399,10 @@ class _Builder:
             area = self.area(e)
             self.uses_sensor = True
             return lambda c: int(c.sensed(area))
+        if k == "viewed":
+            area = self.area(e)
+            self.uses_sensor = True
+            return lambda c: int(c.viewed(area))
         if k == "sensor":
             area = self.area(e)
             self.uses_sensor = True

@@ -353,7 +353,7 @@ def _is_boolean(expr: Expr) -> bool:
     sensed(), true/false (0/1), or an if() whose branches are."""
     if expr.kind == "op":
         return expr.op in _BOOLEAN_OPS
-    if expr.kind in ("not", "init", "sensed"):
+    if expr.kind in ("not", "init", "sensed", "viewed"):
         return True
     if expr.kind == "num":
         return expr.value in (0, 1)

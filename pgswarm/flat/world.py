@@ -1008,3 +1008,8 @@ class FlatRobot:
         """(capacity,) int8 slot states as seen now (SLOT_FREE / SLOT_OCCUPIED / SLOT_UNSEEN);
         with ``colour``, only a brick of that colour occupies a slot."""
         return self._world._slot_states(self._row, area, colour)
+
+    def row_view(self, area: str) -> dict[str, int] | None:
+        """None: the flat world's rows change only by counted actions (Skills.row_view)."""
+        self._world._check_area(area)
+        return None

@@ -189,6 +189,12 @@ class SkillsConfig:
     """The back-off ends when the base is this near its goal position [m]..."""
     backoff_heading_tolerance: float = math.radians(10)
     """... and this near its goal heading [rad]."""
+    watch_fov_margin: float = math.radians(10)
+    """``row_view`` counts a row only with every slot this far inside the field of view [rad]
+    (a brick at the edge of the image is cut off or missed)."""
+    watch_clearance: float = 0.2
+    """``row_view`` counts a row only when no neighbour's broadcast position lies within this
+    of the line of sight to one of its slots [m] (a LoCoBot's base is 0.35 m across)."""
 
 
 class SideApproach(Approach):
@@ -542,6 +548,40 @@ class RobotSkills:
         out[seen & ~occupied & ~unsure] = SLOT_FREE
         if np.any(seen & occupied):
             self._filled[area] = None
+        return out
+
+    def row_view(self, area: str) -> dict[str, int] | None:
+        """{colour: n} of the bricks seen lying seated in ``area`` now (as ``visible_bricks``
+        marks them seated), or None unless the whole row is seen well: every slot within
+        ``occupancy_range``, ``watch_fov_margin`` inside the field of view, and no neighbour
+        within ``watch_clearance`` of the line of sight to it. The held brick is not counted.
+        Unlike ``visible_bricks`` this marks no row as filled (no effect on driving)."""
+        slots = self.slots(area)
+        x, y, h = self.pose()
+        cfg = self.config
+        dx, dy = slots[:, 0] - x, slots[:, 1] - y
+        dist = np.hypot(dx, dy)
+        if np.any(dist > cfg.occupancy_range) or np.any(dist < 1e-6):
+            return None
+        cos_in = math.cos(max(0.0, cfg.fov / 2 - cfg.watch_fov_margin))
+        if np.any(dx * math.cos(h) + dy * math.sin(h) < cos_in * dist):
+            return None
+        for nx, ny in self.neighbours.positions(self.robot.time()):
+            # distance from the neighbour to each segment robot -> slot
+            t = np.clip(((nx - x) * dx + (ny - y) * dy) / dist**2, 0.0, 1.0)
+            gap = np.hypot(x + t * dx - nx, y + t * dy - ny)
+            if np.any(gap < cfg.watch_clearance):
+                return None
+        out: dict[str, int] = {}
+        held = self._held_at()
+        for ob in self.bricks.observe():
+            if ob.z > cfg.lying_z_max or self._row_of(ob.x, ob.y) != area:
+                continue
+            if held is not None and math.hypot(ob.x - held[0], ob.y - held[1]) <= HELD_RADIUS:
+                continue
+            if ob.handle in self._uncounted or not self._seated(area, ob.x, ob.y, cfg.seat_margin):
+                continue
+            out[ob.colour] = out.get(ob.colour, 0) + 1
         return out
 
     # ---------------------------------------------------------------- helpers

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -372,3 +374,52 @@ def test_a_row_counts_as_seen_full_only_on_recent_sightings(lifetime: float | No
     eyes.item_view = None  # all of the item
     b._look_at_slots()
     assert b._seen_full()
+
+
+class _RowEyes:
+    """A flat robot whose whole views of rows are set by the test (``rows``: area -> view or
+    None)."""
+
+    def __init__(self, robot: object):
+        self._robot = robot
+        self.rows: dict[str, dict[str, int] | None] = {}
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._robot, name)
+
+    def row_view(self, area: str) -> dict[str, int] | None:
+        return self.rows.get(area)
+
+
+def test_rows_behind_the_destination_seen_short_for_a_while_are_reported() -> None:
+    """A robot filling area4 watches area1-3 (filled before it). area2 seen with three
+    yellows of four is reported, with that view, only after SHORT_VIEWS whole views over at
+    least SHORT_TIME; views that are not whole (None) neither count nor break the streak; a
+    view of the row full ends it. Full rows (of one colour) are never reported. Filling area1 (nothing behind) or emptying watches
+    nothing."""
+    from pgswarm.behaviors.collect import LOOK_EVERY, SHORT_TIME, SHORT_VIEWS
+
+    layout = load_scenario("brick_layering").layout("physical")
+    world = FlatWorld(layout, seed=0)
+    eyes = _RowEyes(world.add_agent("a", (0.0, 0.0)))
+    b = Collect(eyes, "white", "field", "area4", np.random.default_rng(0))  # type: ignore[arg-type]
+    assert b._watched == ("area1", "area2", "area3")
+    look = round(LOOK_EVERY / world.config.dt)
+    full = {"area1": {"red": 4}, "area3": {"green": 4}}
+
+    def look_once(area2: dict[str, int] | None) -> list[tuple[str, dict[str, int]]]:
+        b._clock += look
+        eyes.rows = {**full, "area2": area2}
+        b._watch_rows()
+        return b.short()
+
+    short = {"yellow": 3, "green": 1}
+    # every other look is not whole: the k-th short view comes (k - 1) * 2 looks after the first
+    views = max(SHORT_VIEWS, math.ceil(SHORT_TIME / (2 * LOOK_EVERY)) + 1)
+    found = [look_once(short if i % 2 == 0 else None) for i in range(2 * views - 1)]
+    assert all(f == [] for f in found[:-1]) and found[-1] == [("area2", short)]
+    assert look_once(short) == [("area2", short)]  # at every look while it stays short
+    assert look_once({"yellow": 4}) == []  # seen full: the streak ends
+    assert look_once(short) == []
+    for making in (("red", "field", "area1"), ("white", "area4", "field")):
+        assert Collect(eyes, *making, np.random.default_rng(0))._watched == ()  # type: ignore[arg-type]

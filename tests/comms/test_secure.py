@@ -3,6 +3,7 @@ seeded fuzz of 100,000 random and mutated packets, and a keyless agent that cann
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import struct
 import subprocess
@@ -75,6 +76,11 @@ def test_round_trip_keeps_every_field_and_the_pose():
     assert back is not None and _same(back.message, bare) and back.pose is None
     assert dict(back.message.digest) == {"x": (1, frozenset({5}))}
     assert bob.stats["accepted"] == 2
+    # A robot's own view of a row keeps its kind (M_pred reads it with viewed()).
+    view = dataclasses.replace(msg, reading=SensorReading(30, {("area3", "green"): 3}, True))
+    seen = bob.decode(alice.encode(view))
+    assert seen is not None and _same(seen.message, view)
+    assert seen.message.reading is not None and seen.message.reading.by_robot
 
 
 def test_forged_replayed_truncated_oversized_malformed_are_dropped_and_counted():

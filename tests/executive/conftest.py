@@ -1,7 +1,8 @@
 """Fixtures of the executive tests: a scripted toy world.
 
 Bricks per (area, colour), a collect behaviour that succeeds every ``k`` ticks when the move is
-possible (``observing``: it also reports its destination full, like collect()'s camera), fixed
+possible (``observing``: it also reports its destination full, like collect()'s camera;
+``watching``: and the rows behind it short, like collect()'s row watch), fixed
 agent positions, a radio and an optional external sensor. Not a physics model:
 only what the executive's loop needs. Tests get the :class:`ToySwarm` class from the ``toy``
 fixture (the suite runs with ``--import-mode=importlib``, so test modules cannot import this).
@@ -94,6 +95,21 @@ class ObservingToyCollect(ToyCollect):
         return n if n >= self.world.sizes[dest] else 0
 
 
+class WatchingToyCollect(ObservingToyCollect):
+    """ObservingToyCollect whose robot also watches the rows behind its destination (those
+    filled before it), like collect(): every tick, each such row's bricks by colour."""
+
+    def short(self) -> list[tuple[str, dict[str, int]]]:
+        dest = self.params["destination"]
+        if dest == FIELD or self.params["source"] != FIELD:
+            return []
+        order = list(self.world.sizes)
+        return [
+            (a, {c: n for (b, c), n in self.world.areas.items() if b == a and n})
+            for a in order[: order.index(dest)]
+        ]
+
+
 class ToySwarm:
     """Agents in a toy world. positions: agent id -> (x, y) [m]; all in range by default."""
 
@@ -108,6 +124,7 @@ class ToySwarm:
         radio: Radio | None = None,
         log: bool = True,
         observing: bool = False,
+        watching: bool = False,
         **agent_kw: Any,
     ):
         self.program = program or SwarmProgram.from_scenario(load_scenario(scenario))
@@ -118,6 +135,7 @@ class ToySwarm:
         self.log = EventLog(enabled=log)
         self.k = k
         self.observing = observing
+        self.watching = watching
         self.seed = seed
         self.agent_kw = agent_kw
         self.agents: dict[str, Agent] = {}
@@ -130,7 +148,13 @@ class ToySwarm:
 
     def factory(self, name: str, params: Mapping[str, str]) -> Behavior:
         assert name == "collect", name
-        cls = ObservingToyCollect if self.observing else ToyCollect
+        cls = (
+            WatchingToyCollect
+            if self.watching
+            else ObservingToyCollect
+            if self.observing
+            else ToyCollect
+        )
         return cls(self.world, params, self.k, self.stops)
 
     def add(self, agent_id: str, position: tuple[float, float]) -> Agent:

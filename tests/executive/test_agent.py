@@ -325,3 +325,45 @@ def test_cached_counts_follow_every_token_and_epoch_change(toy):
         if swarm.all_done():
             break
     assert compared > 100 and nonzero > 0
+
+
+@pytest.mark.parametrize("watching", [False, True])
+def test_a_brick_knocked_out_of_a_finished_row_is_put_back(toy, watching):
+    """area2 is full and counted when a yellow is knocked out of it (to the field) while the
+    swarm fills area3. Without the row watch the swarm finishes with area2 short (the
+    state says it contains yellow); with it (robots at area3 see area2 three yellows of
+    four) the view counts as a sensor report of area2, the swarm replans, refills area2
+    and completes the goal."""
+    swarm = toy("brick_layering", 3, k=3, observing=True, watching=watching)
+    swarm.run_until(lambda: swarm.world.areas.get(("area3", "green"), 0) >= 1, 2000)
+    swarm.world.areas[("area2", "yellow")] -= 1
+    swarm.world.field["yellow"] += 1
+    swarm.run_until(swarm.all_done, 3000)
+    rows = swarm.log.of_kind("row")
+    if not watching:
+        assert swarm.world.areas[("area2", "yellow")] == 3 and not rows
+        return
+    assert _filled(swarm) == GOAL
+    assert rows and rows[0].detail == "area2 yellow=3"
+    replans = [e for e in swarm.log.events if e.kind == "replan" and e.tick >= rows[0].tick]
+    assert "(area2-empty)" in replans[0].detail
+    assert all("area2-contains" not in e.detail for e in replans[:1])
+
+
+def test_a_row_view_that_agrees_with_the_state_is_no_report(toy):
+    """A whole view of a row is taken as a sensor report only when it changes the state: a
+    full row (state: contains), a row being filled (state: empty) and an empty one are
+    dropped; a finished row found short is taken, once (a second view at the same tick is
+    not newer)."""
+    swarm = toy("brick_layering", 2, k=3)
+    agent = swarm.agents["r0"]
+    swarm.run_until(lambda: agent.init("(area1-contains red-brick)"), 500)
+    now = swarm.now
+    agent._row_seen("area1", {"red": 4}, now)  # full, as the state says
+    agent._row_seen("area2", {"yellow": 1}, now)  # being filled
+    agent._row_seen("area3", {}, now)  # empty
+    assert agent._reading is None and not swarm.log.of_kind("row")
+    agent._row_seen("area1", {"red": 3, "yellow": 1}, now + 1)
+    agent._row_seen("area1", {"red": 2}, now + 1)
+    assert [e.detail for e in swarm.log.of_kind("row")] == ["area1 red=3 yellow=1"]
+    assert agent.viewed("area1") and agent.sensor("area1", "red") == 3

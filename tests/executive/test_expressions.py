@@ -62,6 +62,10 @@ def test_counts_wildcards_init_and_sensor():
     assert ev("sensor(a, ?x)", ctx, **{"?x": "r"}) == 2  # translated r -> red
     assert ev("sensor(a)", ctx) == 3
     assert ev("sensed(a) and not sensed(b)", ctx) == 1
+    assert ev("viewed(a)", ctx) == 0  # the external sensor's report
+    viewed = FixedContext(reading={("a", "red"): 2}, by_robot=True)
+    assert ev("viewed(a) and not viewed(b)", viewed) == 1
+    assert compile_expr(parse_expr("viewed(a)"), VOCAB, {}).uses_sensor
     compiled = compile_expr(parse_expr("count(fill-a *) > 0"), VOCAB, {})
     assert compiled.counts == {"(fill-a r)", "(fill-a g)"}
     assert not compiled.uses_sensor

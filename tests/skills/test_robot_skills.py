@@ -192,3 +192,37 @@ def test_the_held_brick_is_neither_seen_nor_occupying_a_slot() -> None:
     assert 0 not in {b.handle for b in skills.visible_bricks()}
     skills._held = None
     assert skills.slot_states("area4")[1] == SLOT_OCCUPIED
+
+
+def test_a_row_is_counted_only_when_it_is_seen_whole() -> None:
+    """row_view counts the bricks seated in a row by colour (a brick off the row's end, or in
+    the row behind, does not count) from a pose 0.55 m in front of it facing it; it gives
+    None when a slot leaves the field of view, when the row is out of occupancy range, and
+    when a neighbour stands in the line of sight."""
+    from pgswarm.scenario import load_scenario
+    from pgswarm.sim.twin_world import TwinWorld
+
+    layout = load_scenario("brick_layering").layout("physical")
+    world = TwinWorld(layout, robots=1, bricks={"white": 1}, seed=0, perception="truth")
+    skills = world.robot("r0")
+    area3, area2 = layout.areas["area3"], layout.areas["area2"]
+    slots = area3.slots()
+    cx, cy = (float(v) for v in area3.center)
+    pose = [cx, cy - 0.55, math.pi / 2]
+    skills.pose = lambda: tuple(pose)  # type: ignore[method-assign,assignment,return-value]
+    source = _SeenBricks(skills.bricks)
+    skills.bricks = source  # type: ignore[assignment]
+    source.seen = [("green", float(x), float(y)) for x, y in slots[:3]]
+    source.seen += [("green", float(area3.high[0]) + 0.04, cy)]  # off the row's end
+    source.seen += [("yellow", float(slots[3][0]), float(area2.center[1]))]  # the row behind
+    assert skills.row_view("area3") == {"green": 3}
+    assert skills.row_view("area2") == {"yellow": 1}
+    pose[2] = math.pi / 2 + math.radians(30)  # the row's far end leaves the view
+    assert skills.row_view("area3") is None
+    pose[1], pose[2] = cy - 1.2, math.pi / 2  # too far to count
+    assert skills.row_view("area3") is None
+    pose[1] = cy - 0.55
+    skills.neighbours.update("r9", cx + 0.05, cy - 0.3, skills.robot.time())
+    assert skills.row_view("area3") is None
+    skills.neighbours.update("r9", cx + 0.8, cy - 0.3, skills.robot.time())  # beside, clear
+    assert skills.row_view("area3") == {"green": 3}

@@ -49,54 +49,69 @@ mappings:
       params: {item: "?item", source: area4, destination: field}
       complete_when: "count(empty-area4 ?item) >= size(area4)"
   # M_pred: predicate -> expression over this epoch's token counts, the plan's initial
-  # state (init) and fresh external sensor reports. A predicate keeps its initial value
-  # until the action that changes it is complete (hysteresis), so a half-filled area
-  # does not trigger a replan; see pgswarm/executive/README.md.
+  # state (init) and fresh sensor reports. A predicate keeps its initial value until
+  # the action that changes it is complete (hysteresis), so a half-filled area does not
+  # trigger a replan; see pgswarm/executive/README.md. Viewed (a robot's own whole view
+  # of a finished row; viewed() implies sensed()), an area contains a colour only with a
+  # full row of it and is empty (fillable) while no colour fills it: a finished row found
+  # a brick short is refilled.
   predicates:
     area1-empty: >-
       if(sensed(area1),
-           if(init(area1-empty), sensor(area1) < size(area1), sensor(area1) == 0),
+           if(viewed(area1),
+             sensor(area1, red-brick) < size(area1) and sensor(area1, yellow-brick) < size(area1)
+               and sensor(area1, green-brick) < size(area1) and sensor(area1, white-brick) < size(area1),
+             if(init(area1-empty), sensor(area1) < size(area1), sensor(area1) == 0)),
            if(init(area1-empty), count(fill-area1 *) - count(empty-area1 *) < size(area1),
              size(area1) + count(fill-area1 *) - count(empty-area1 *) <= 0))
     area1-contains: >-
       if(sensed(area1),
-           if(init(area1-contains ?item), sensor(area1, ?item) > 0,
+           if(init(area1-contains ?item) and not viewed(area1), sensor(area1, ?item) > 0,
               sensor(area1, ?item) >= size(area1)),
            if(init(area1-contains ?item),
              size(area1) + count(fill-area1 ?item) - count(empty-area1 ?item) > 0,
              count(fill-area1 ?item) - count(empty-area1 ?item) >= size(area1)))
     area2-empty: >-
       if(sensed(area2),
-           if(init(area2-empty), sensor(area2) < size(area2), sensor(area2) == 0),
+           if(viewed(area2),
+             sensor(area2, red-brick) < size(area2) and sensor(area2, yellow-brick) < size(area2)
+               and sensor(area2, green-brick) < size(area2) and sensor(area2, white-brick) < size(area2),
+             if(init(area2-empty), sensor(area2) < size(area2), sensor(area2) == 0)),
            if(init(area2-empty), count(fill-area2 *) - count(empty-area2 *) < size(area2),
              size(area2) + count(fill-area2 *) - count(empty-area2 *) <= 0))
     area2-contains: >-
       if(sensed(area2),
-           if(init(area2-contains ?item), sensor(area2, ?item) > 0,
+           if(init(area2-contains ?item) and not viewed(area2), sensor(area2, ?item) > 0,
               sensor(area2, ?item) >= size(area2)),
            if(init(area2-contains ?item),
              size(area2) + count(fill-area2 ?item) - count(empty-area2 ?item) > 0,
              count(fill-area2 ?item) - count(empty-area2 ?item) >= size(area2)))
     area3-empty: >-
       if(sensed(area3),
-           if(init(area3-empty), sensor(area3) < size(area3), sensor(area3) == 0),
+           if(viewed(area3),
+             sensor(area3, red-brick) < size(area3) and sensor(area3, yellow-brick) < size(area3)
+               and sensor(area3, green-brick) < size(area3) and sensor(area3, white-brick) < size(area3),
+             if(init(area3-empty), sensor(area3) < size(area3), sensor(area3) == 0)),
            if(init(area3-empty), count(fill-area3 *) - count(empty-area3 *) < size(area3),
              size(area3) + count(fill-area3 *) - count(empty-area3 *) <= 0))
     area3-contains: >-
       if(sensed(area3),
-           if(init(area3-contains ?item), sensor(area3, ?item) > 0,
+           if(init(area3-contains ?item) and not viewed(area3), sensor(area3, ?item) > 0,
               sensor(area3, ?item) >= size(area3)),
            if(init(area3-contains ?item),
              size(area3) + count(fill-area3 ?item) - count(empty-area3 ?item) > 0,
              count(fill-area3 ?item) - count(empty-area3 ?item) >= size(area3)))
     area4-empty: >-
       if(sensed(area4),
-           if(init(area4-empty), sensor(area4) < size(area4), sensor(area4) == 0),
+           if(viewed(area4),
+             sensor(area4, red-brick) < size(area4) and sensor(area4, yellow-brick) < size(area4)
+               and sensor(area4, green-brick) < size(area4) and sensor(area4, white-brick) < size(area4),
+             if(init(area4-empty), sensor(area4) < size(area4), sensor(area4) == 0)),
            if(init(area4-empty), count(fill-area4 *) - count(empty-area4 *) < size(area4),
              size(area4) + count(fill-area4 *) - count(empty-area4 *) <= 0))
     area4-contains: >-
       if(sensed(area4),
-           if(init(area4-contains ?item), sensor(area4, ?item) > 0,
+           if(init(area4-contains ?item) and not viewed(area4), sensor(area4, ?item) > 0,
               sensor(area4, ?item) >= size(area4)),
            if(init(area4-contains ?item),
              size(area4) + count(fill-area4 ?item) - count(empty-area4 ?item) > 0,
