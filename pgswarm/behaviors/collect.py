@@ -41,8 +41,12 @@ Choices the paper leaves open (documented here, tested in tests/behaviors/test_c
   nearest row), or sitting in the row behind among more bricks of other colours. It takes
   them and delivers them into its destination. The pick reports the row it came from, so the
   executive takes the brick off that row's count (:meth:`Collect.removed`): a brick counted
-  when placed and knocked out afterwards is counted once, not twice. In the flat world bricks
-  are in slots or on the floor, so none of this arises there.
+  when placed and knocked out afterwards is counted once, not twice. Before it takes a brick
+  to tidy the robot looks at it from near on arrival and again ``CONFIRM_TIME`` later: the
+  pose estimate's error (1.5 deg, correlated over ~5 s) shows a seated brick at a row's end
+  4-6 cm off now and then, and a brick pulled out of a finished row for nothing disturbs its
+  neighbours. In the flat world bricks are in slots or on the floor, so none of this arises
+  there.
 - Durations are in seconds and counted in ticks of the skills' control period (``Skills.dt``),
   so the flat world (0.2 s) and the twin (0.05 s) wait equally long.
 - :meth:`Collect.observed` reports what the robot's own camera established: once it has seen
@@ -105,6 +109,11 @@ WAIT_OFFSET = 1.0
 toward the field [m], so that they do not block the robots delivering there."""
 SHUN_RADIUS = 0.05
 """A seen brick within this of one that could not be picked counts as that brick [m]."""
+CONFIRM_TIME = 6.0
+"""A brick to tidy is looked at from near on arrival and again this long after [s], the robot
+halted: longer than the ~5 s over which the pose estimate's error is
+correlated, so that one bad pose (a brick seen 4-6 cm off at the end of its row) does not
+pull a seated brick out of a finished row."""
 SHORT_VIEWS = 5
 """A row behind the destination counts as short of a colour (:meth:`Collect.short`) after
 this many whole views of it (``Skills.row_view``, one per LOOK_EVERY) holding some bricks of
@@ -186,6 +195,8 @@ class Collect:
         # tidied (strays of another colour); an emptying action looks for its item only.
         self._look_for: str | None = None if self._front or self._tidied else item
         self._tidying = False  # the brick approached is one to tidy (_to_tidy)
+        self._confirm_at = -1  # behaviour tick of the second near look at it (-1: not yet)
+        self._confirm_ticks = _ticks(CONFIRM_TIME, dt)
         self.item = item
         self.source = source
         self.destination = destination
@@ -340,6 +351,7 @@ class Collect:
                 if not front and self._to_tidy(b, seen_now) and not self._is_shunned(b.x, b.y)
             ]
             self._tidying = bool(tidy)
+            self._confirm_at = -1
             takeable = (
                 front
                 or tidy
@@ -434,7 +446,7 @@ class Collect:
 
     def _approach(self) -> Status:
         s = self.skills
-        if self._since % self._look == 0:
+        if self._since % self._look == 0 and self._confirm_at < 0:  # (the confirmation looks)
             seen = s.visible_bricks(self._look_for)
             target = next((b for b in seen if b.handle == self._handle), None)
             if target is None:
@@ -448,7 +460,7 @@ class Collect:
             self._go(Phase.SEEK)
             return Status.RUNNING
         if s.drive_to(*self._target, tolerance=0.8 * s.reach) is Status.SUCCESS:
-            if self._tidying and not self._still_to_tidy():
+            if self._tidying and not self._confirmed():
                 return Status.RUNNING
             self._go(Phase.PICK)
             return self._pick()
@@ -616,7 +628,7 @@ class Collect:
     def _to_tidy(self, b: Sighting, seen: list[Sighting]) -> bool:
         """A brick this robot sets right before fetching from the source: a stray of another
         colour in its destination, or a misplaced brick of its item (module doc). Both are
-        looked at again from near before the pick (:meth:`_still_to_tidy`)."""
+        looked at again from near before the pick, twice (:meth:`_confirmed`)."""
         return self._stray_in_destination(b) or self._misplaced(b, seen)
 
     def _stray_in_destination(self, b: Sighting) -> bool:
@@ -625,12 +637,30 @@ class Collect:
         to the field like one in a row in front (module doc)."""
         return bool(self._tidied) and b.area == self.destination and b.colour != self.item
 
-    def _still_to_tidy(self) -> bool:
-        """Look again at the brick to tidy from near it (the estimate is finer there): True if
-        it still needs it or is out of view, else leave it be (SEEK) and False."""
+    def _confirmed(self) -> bool:
+        """Whether to take the brick to tidy now: it must still look out of place from near
+        when the robot arrives and again ``CONFIRM_TIME`` later, the robot halted in between
+        (module doc). Otherwise it is left be (SEEK)."""
+        if self._confirm_at >= 0 and self._clock < self._confirm_at:
+            self.skills.halt()
+            return False
+        if not self._still_wanted():
+            return False
+        if self._confirm_at < 0:
+            self._confirm_at = self._clock + self._confirm_ticks
+            self.skills.halt()
+            return False
+        self._confirm_at = -1
+        return True
+
+    def _still_wanted(self) -> bool:
+        """Look again at the brick to tidy (the estimate is finer from near): True if it
+        still needs it, now looks like a brick on the floor (it is out of its row either way),
+        or is out of view; if it now sits where it belongs in a row, leave it be (SEEK) and
+        False."""
         seen = self.skills.visible_bricks(self._look_for)
         target = next((b for b in seen if b.handle == self._handle), None)
-        if target is None or self._to_tidy(target, seen):
+        if target is None or target.area is None or self._to_tidy(target, seen):
             return True
         self._leave_be(target)
         return False

@@ -166,6 +166,9 @@ class SkillsConfig:
     """A brick within this of an area's rectangle (in the gap between two rows, or just in front
     of a row) is attributed to the nearest such area, not to the floor [m]: it was pushed or
     dropped out of that row, and taking it counts as taking it out of the row."""
+    row_memory: float = 10.0
+    """A brick picked where it looks just off every row counts as taken from the row it was
+    seen in within this long [s] (the pick's own look moved it by the pose error)."""
     seat_margin: float = 0.015
     """A brick attributed to an area is seated there unless it lies clearly off it: its centre
     outside the area's rectangle grown by this [m], or outside every slot's ``slot_footprint``
@@ -365,6 +368,8 @@ class RobotSkills:
         self._slots = {name: layout.areas[name].slots() for name in layout.area_order}
         self._filled: dict[str, None] = {}  # areas seen holding a brick (forbidden to drive on)
         self._uncounted: set[int] = set()  # bricks this robot let fall off a row, not delivered
+        # brick handle -> (row, robot time [s]) of its latest sighting attributed to a row
+        self._row_seen: dict[int, tuple[str, float]] = {}
         self._action: _Action | None = None
         self._pick: Pick | None = None
         self._held: str | None = None
@@ -431,6 +436,7 @@ class RobotSkills:
             area = self._row_of(ob.x, ob.y)
             seated = True
             if area is not None:
+                self._row_seen[ob.handle] = (area, self.robot.time())
                 self._filled[area] = None
                 # A brick this robot let fall off a row is its own to tidy, however it looks.
                 seated = (
@@ -730,6 +736,12 @@ class RobotSkills:
         docked: str | None = None
         normal: np.ndarray | None = None
         row = None if seen is None else self._row_of(seen.x, seen.y)  # the brick's row, if any
+        if seen is not None and row is None:
+            # Near a row's edge the pose error (1-3 cm) moves a brick in and out of the row's
+            # apron: one seen in a row moments ago is still that row's (its pick a removal).
+            last = self._row_seen.get(handle)
+            if last is not None and self.robot.time() - last[1] <= self.config.row_memory:
+                row = last[0]
         if seen is not None:
             if row is not None:
                 docked, normal = row, self._row_normal(self.layout.areas[row])

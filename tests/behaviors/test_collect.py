@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pgswarm.behaviors import Collect, Phase, Status, behavior_names, make_factory
+from pgswarm.core.skills import Sighting
 from pgswarm.errors import ConfigError
 from pgswarm.flat import FlatWorld
 from pgswarm.scenario import Area, Layout, Region, load_scenario
@@ -423,3 +424,59 @@ def test_rows_behind_the_destination_seen_short_for_a_while_are_reported() -> No
     assert look_once(short) == []
     for making in (("red", "field", "area1"), ("white", "area4", "field")):
         assert Collect(eyes, *making, np.random.default_rng(0))._watched == ()  # type: ignore[arg-type]
+
+
+class _TidyEyes:
+    """A flat robot that sees one brick, as the test sets it (``sighting``), and counts halts."""
+
+    def __init__(self, robot: object):
+        self._robot = robot
+        self.sighting: Sighting | None = None
+        self.halts = 0
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._robot, name)
+
+    def visible_bricks(self, colour: str | None = None) -> list[Sighting]:
+        return [] if self.sighting is None else [self.sighting]
+
+    def halt(self) -> None:
+        self.halts += 1
+
+
+@pytest.mark.parametrize("second", ["misplaced", "floor", "seated"])
+def test_a_brick_is_taken_out_of_its_row_only_when_two_near_looks_agree(second: str) -> None:
+    """On arrival at a red brick seen off the end of area1 (not seated), the robot filling area1
+    halts CONFIRM_TIME and looks again: still off the row (or now looking like a floor brick)
+    -> pick; now seen seated in the row (the first look had a bad pose) -> left be, passed over
+    for a while."""
+    from pgswarm.behaviors.collect import CONFIRM_TIME
+
+    layout = load_scenario("brick_layering").layout("physical")
+    world = FlatWorld(layout, seed=0)
+    eyes = _TidyEyes(world.add_agent("a", (0.0, 0.5)))
+    b = Collect(eyes, "red", "field", "area1", np.random.default_rng(0))  # type: ignore[arg-type]
+    end = layout.areas["area1"].high
+    off = Sighting(7, "red", float(end[0]) + 0.01, 0.955, 0.3, "area1", False)
+    eyes.sighting = off
+    assert b._to_tidy(off, [off])
+    b._handle, b._tidying, b._target = 7, True, (off.x, off.y)
+    b._go(Phase.APPROACH)
+    assert not b._confirmed() and eyes.halts == 1  # first look: wait
+    wait = round(CONFIRM_TIME / world.config.dt)
+    for _ in range(wait - 1):
+        b._clock += 1
+        assert not b._confirmed()
+    assert eyes.halts == wait and b.phase is Phase.APPROACH
+    b._clock += 1
+    eyes.sighting = {
+        "misplaced": off,
+        "floor": off._replace(area=None, seated=True, y=0.9),
+        "seated": off._replace(x=float(end[0]) - 0.05, seated=True),
+    }[second]
+    if second == "seated":
+        assert not b._confirmed()
+        seen = eyes.sighting
+        assert b.phase is Phase.SEEK and b._is_shunned(seen.x, seen.y)
+    else:
+        assert b._confirmed() and b.phase is Phase.APPROACH

@@ -381,7 +381,10 @@ def test_a_brick_knocked_out_in_front_of_its_row_is_put_back_and_counted_as_remo
     delivered, removed = collect_counting_removals(world, "white", "area4", 2, 240.0, 4)
     events = world.robot("r0").events
     assert delivered == 2, events
-    picks = {e.brick: e.area for e in events if e.kind == "picked"}
+    picks: dict[int | None, str | None] = {}
+    for e in events:  # a brick's first pick (a place that misses the row is picked again)
+        if e.kind == "picked":
+            picks.setdefault(e.brick, e.area)
     assert picks == {knocked: "area4", other: None}
     assert removed == [("area4", "white")]
     assert world.area_counts()[("area4", "white")] == 2
