@@ -506,6 +506,14 @@ class Recorder(EventHook):
                 ),
                 odom.stamp,
             )
+            gyro = robot.imu()
+            if gyro is not None:
+                w.ros2(
+                    topics.name("imu", ns),
+                    topics.type("imu"),
+                    ros.imu(gyro.stamp, f"{ns}/base_link", gyro.yaw_rate, gyro.yaw),
+                    gyro.stamp,
+                )
             joints = robot.joint_states()
             names = list(joints.position)
             w.ros2(

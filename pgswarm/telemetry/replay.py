@@ -17,8 +17,9 @@ settings and torch thread count.
 
 **A foreign bag** (rosbag2-style MCAP from a real LoCoBot, topic names from the hardware topic
 map: odometry, joint_states, colour ``Image`` or ``CompressedImage``, aligned depth ``16UC1``
-[mm] or ``32FC1`` [m], camera_info): :func:`replay_bag` finds the robot namespaces, runs the same
-pipeline over the messages in log-time order (odometry each message; a frame every
+[mm] or ``32FC1`` [m], camera_info, and the base's ``Imu`` when there is one):
+:func:`replay_bag` finds the robot namespaces, runs the same pipeline over the messages in
+log-time order (odometry each message, with the newest gyro sample; a frame every
 ``frame_period`` [s], paired with the depth nearest in time and the newest camera info and
 pan/tilt) and writes the estimates to an MCAP beside it. A twin recording at perception
 ``oracle`` or ``truth`` (JPEG or raw colour, 16UC1 depth) is replayed the same way, with the
@@ -40,7 +41,7 @@ from pgswarm.perception.detector.boxes import Detection
 from pgswarm.perception.pipeline import PerceptionPipeline, PipelineConfig
 from pgswarm.robot import CameraFrame, Imu, Odometry
 from pgswarm.telemetry import ros
-from pgswarm.telemetry.perception_tap import detections_list, tick_dict
+from pgswarm.telemetry.perception_tap import detections_list, imu_list, tick_dict
 from pgswarm.telemetry.reader import Record, Scan, read_messages
 from pgswarm.telemetry.writer import TelemetryWriter
 
@@ -413,6 +414,7 @@ def replay_bag(
     for ns in ns_list:
         for key in (
             "odometry",
+            "imu",
             "joint_states",
             "color_image",
             "color_compressed",
@@ -425,6 +427,7 @@ def replay_bag(
         ns: {
             "pipeline": PerceptionPipeline(tag_map, start.copy(), std.copy()),
             "odom": None,
+            "imu": None,
             "pan": 0.0,
             "tilt": 0.0,
             "info": None,
@@ -455,6 +458,13 @@ def replay_bag(
                 )
                 st["odom"] = odom
                 _bag_tick(writer, ns, results[ns], st, odom, None, None)
+            elif key == "imu":  # the gyro, fused at the next tick (as a robot's newest sample)
+                unknown = float(msg.orientation_covariance[0]) == -1.0
+                st["imu"] = Imu(
+                    yaw_rate=float(msg.angular_velocity.z),
+                    stamp=ros.stamp_of(msg.header.stamp),
+                    yaw=None if unknown else ros.quat_yaw(msg.orientation),
+                )
             elif key == "joint_states":
                 names = list(msg.name)
                 for joint in ("pan", "tilt"):
@@ -500,7 +510,8 @@ def _bag_tick(
     frame: CameraFrame | None,
     boxes: list[Detection] | None,
 ) -> None:
-    out = st["pipeline"].tick(odom, frame, boxes)
+    imu = st["imu"]
+    out = st["pipeline"].tick(odom, frame, boxes, imu=imu)
     est = tick_dict(out)
     result.ticks += 1
     result.frames += int(out.new_frame)
@@ -515,6 +526,7 @@ def _bag_tick(
         "tilt": None if frame is None else float(frame.tilt),
         "adjust": None,
         "detections": detections_list(boxes) if out.new_frame else None,
+        "imu": None if imu is None else imu_list(imu),
         "estimate": est,
     }
     _write_tick(writer, ns, ns, record)

@@ -169,6 +169,23 @@ def odometry(
     }
 
 
+def imu(stamp: float, frame: str, yaw_rate: float, yaw: float | None) -> dict[str, Any]:
+    """``sensor_msgs/Imu`` as a Kobuki publishes it: the yaw rate [rad/s] about z, and the
+    on-board integrated yaw [rad] as orientation (``orientation_covariance[0] = -1``, the ROS
+    convention for "not provided", when ``yaw`` is None); no linear acceleration (its
+    covariance[0] = -1)."""
+    unknown = [-1.0] + [0.0] * 8
+    return {
+        "header": header(stamp, frame),
+        "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 0.0} if yaw is None else quaternion(yaw),
+        "orientation_covariance": unknown if yaw is None else [0.0] * 9,
+        "angular_velocity": {"x": 0.0, "y": 0.0, "z": float(yaw_rate)},
+        "angular_velocity_covariance": [0.0] * 9,
+        "linear_acceleration": {"x": 0.0, "y": 0.0, "z": 0.0},
+        "linear_acceleration_covariance": unknown,
+    }
+
+
 def image(stamp: float, frame: str, array: np.ndarray) -> dict[str, Any]:
     """``sensor_msgs/Image`` of an (H, W, 3) uint8 RGB array (``rgb8``), an (H, W) float32 depth
     [m] (``32FC1``) or an (H, W) uint16 depth [mm] (``16UC1``); little-endian, lossless."""

@@ -17,6 +17,7 @@ from pgswarm.facts import GRIPPER_OPENING
 from pgswarm.hardware.fleet import Safety
 from pgswarm.hardware.topic_map import load_topic_map
 from pgswarm.runner import RunOptions, build, loop, summarise
+from pgswarm.telemetry import ros
 from pgswarm.telemetry.reader import Scan, read_messages
 from pgswarm.telemetry.recorder import GRIPPER_PWM, Recorder, RecordOptions, gripper_command
 
@@ -95,6 +96,7 @@ def test_a_twin_recording_uses_the_topic_map_and_changes_nothing(tmp_path: Path)
     for ns in ("locobot1", "locobot2"):
         for key in (
             "odometry",
+            "imu",
             "joint_states",
             "color_compressed",
             "color_info",
@@ -107,6 +109,16 @@ def test_a_twin_recording_uses_the_topic_map_and_changes_nothing(tmp_path: Path)
             assert by_topic[name][0].schema == topics.type(key)
     odom = by_topic[topics.name("odometry", "locobot1")]
     assert len(odom) == 21  # 10 Hz of 2 s, and the end
+    # the gyro as the Kobuki publishes it: yaw rate about z, the on-board yaw, no acceleration
+    gyro = [r.value for r in by_topic[topics.name("imu", "locobot1")]]
+    assert len(gyro) == len(odom) - 1  # none before the first sample (50 Hz)
+    assert gyro[0].header.frame_id == "locobot1/base_link"
+    assert gyro[0].linear_acceleration_covariance[0] == -1.0
+    assert all(g.orientation_covariance[0] == 0.0 for g in gyro)
+    robot = plain.world_state.robots["r0"]  # type: ignore[union-attr]
+    last = robot.imu()
+    assert gyro[-1].angular_velocity.z == pytest.approx(last.yaw_rate, abs=1e-12)
+    assert ros.quat_yaw(gyro[-1].orientation) == pytest.approx(last.yaw, abs=1e-9)
     jpeg = by_topic[topics.name("color_compressed", "locobot1")][0].value
     assert jpeg.format == "jpeg"
     img = Image.open(io.BytesIO(bytes(jpeg.data)))

@@ -96,7 +96,7 @@ def test_a_file_without_pipeline_ticks_is_refused(tmp_path: Path) -> None:
 
 
 def _foreign_bag(camera_recording: Path, folder: Path) -> Path:
-    """locobot2's camera frames, odometry and joint states from the twin recording, rewritten
+    """locobot2's camera frames, odometry, gyro and joint states from the twin recording, rewritten
     as a real LoCoBot's bag (namespace /locobot, depth in 16UC1 mm) by the rosbags library."""
     ts = get_typestore(Stores.ROS2_HUMBLE)
     t = ts.types
@@ -129,6 +129,7 @@ def _foreign_bag(camera_recording: Path, folder: Path) -> Path:
             name: w.add_connection(f"/locobot/{name}", kind, typestore=ts)
             for name, kind in (
                 ("mobile_base/odom", "nav_msgs/msg/Odometry"),
+                ("mobile_base/imu", "sensor_msgs/msg/Imu"),
                 ("joint_states", "sensor_msgs/msg/JointState"),
                 ("camera/color/camera_info", "sensor_msgs/msg/CameraInfo"),
                 ("camera/color/image_raw", "sensor_msgs/msg/Image"),
@@ -159,6 +160,19 @@ def _foreign_bag(camera_recording: Path, folder: Path) -> Path:
                     covariance=np.zeros(36),
                 ),
             )
+            if tick.get("imu") is not None:  # the Kobuki's gyro: yaw rate and on-board yaw
+                rate, when, gyro_yaw = tick["imu"]
+                unknown = np.array([-1.0, *[0.0] * 8])
+                gyro = t["sensor_msgs/msg/Imu"](
+                    header=header(when, "locobot/base_link"),
+                    orientation=q(x=0.0, y=0.0, z=math.sin(gyro_yaw / 2), w=math.cos(gyro_yaw / 2)),
+                    orientation_covariance=np.zeros(9),
+                    angular_velocity=v3(x=0.0, y=0.0, z=rate),
+                    angular_velocity_covariance=np.zeros(9),
+                    linear_acceleration=v3(x=0.0, y=0.0, z=0.0),
+                    linear_acceleration_covariance=unknown,
+                )
+                write("mobile_base/imu", "sensor_msgs/msg/Imu", gyro, when)
             write("mobile_base/odom", "nav_msgs/msg/Odometry", odom, tick["stamp"])
             if tick["frame"] is None:
                 continue
@@ -244,6 +258,9 @@ def test_a_foreign_bag_replays_through_the_same_pipeline(
     assert math.hypot(r.final_pose[0] - truth[0], r.final_pose[1] - truth[1]) < 0.1
     poses = [rec.value for rec in read_messages(out, topics=["/locobot/perception/pose"])]
     assert len(poses) == r.ticks
+    # the bag's gyro went into the pipeline, as on the robot (heading from the gyro)
+    ticks = [rec.value for rec in read_messages(out) if rec.topic.endswith("/pgswarm/perception")]
+    assert sum(t["imu"] is not None for t in ticks) > 0.9 * len(ticks)
 
 
 def test_an_oracle_twin_recording_replays_like_a_bag(tmp_path: Path) -> None:
