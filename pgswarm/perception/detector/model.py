@@ -25,6 +25,18 @@ __all__ = ["CLASSES", "SHIPPED_WEIGHTS", "BrickDetector", "DetectorConfig", "dec
 CLASSES = ("red", "yellow", "green", "white")
 
 
+def _inside(dets: list[Detection], width: int, height: int) -> list[Detection]:
+    """The detections whose box centre lies in a width x height [px] image, clipped to it."""
+    out = []
+    for d in dets:
+        x0, y0, x1, y1 = d.box
+        if not (0 <= (x0 + x1) / 2 < width and 0 <= (y0 + y1) / 2 < height):
+            continue
+        box = (max(0.0, x0), max(0.0, y0), min(float(width), x1), min(float(height), y1))
+        out.append(Detection(box, d.label, d.score))
+    return out
+
+
 @dataclass(frozen=True)
 class DetectorConfig:
     """Architecture and post-processing.
@@ -94,7 +106,13 @@ class BrickDetector(nn.Module):
     # Inference -------------------------------------------------------------------
     @torch.no_grad()
     def detect(self, images: np.ndarray) -> list[list[Detection]]:
-        """Detect bricks. images: (H, W, 3) or (B, H, W, 3) uint8 RGB -> detections per image."""
+        """Detect bricks. images: (H, W, 3) or (B, H, W, 3) uint8 RGB of any size, read-only
+        arrays included -> detections per image, boxes in the image's pixels [px].
+
+        The network needs sides that are multiples of 16: the image is padded with black at
+        the right and bottom (never scaled: the brick sizes it learned stay what they are),
+        and a box whose centre lies in the padding is dropped, the others clipped to the
+        image."""
         batch = np.asarray(images)
         if batch.ndim == 3:
             batch = batch[None]
@@ -102,17 +120,24 @@ class BrickDetector(nn.Module):
             raise PgswarmError(
                 f"detector needs uint8 (B, H, W, 3) RGB, got {batch.dtype} {batch.shape}"
             )
-        if batch.shape[1] % 16 or batch.shape[2] % 16:
-            raise PgswarmError(
-                f"image height and width must be multiples of 16, got {batch.shape[1:3]}"
-            )
+        h, w = batch.shape[1:3]
+        if h == 0 or w == 0:
+            raise PgswarmError(f"detector got an empty image, {h}x{w} px")
+        pad_h, pad_w = -h % 16, -w % 16
+        if pad_h or pad_w:
+            batch = np.pad(batch, ((0, 0), (0, pad_h), (0, pad_w), (0, 0)))
+        elif not batch.flags.writeable or not batch.flags.c_contiguous:
+            batch = np.ascontiguousarray(batch).copy()  # torch wants a writable buffer
         was_training = self.training
         self.eval()
         x = torch.from_numpy(batch).permute(0, 3, 1, 2).float().div_(255.0)
         x = x.contiguous(memory_format=torch.channels_last)
         raw = self(x)
         self.train(was_training)
-        return [decode(r, self.config) for r in raw]
+        out = [decode(r, self.config) for r in raw]
+        if pad_h or pad_w:
+            out = [_inside(dets, w, h) for dets in out]
+        return out
 
     # Files ---------------------------------------------------------------------------
     def save(self, path: str | Path, metadata: dict[str, Any] | None = None) -> None:

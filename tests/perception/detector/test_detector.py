@@ -68,8 +68,8 @@ def test_network_output_shape_and_input_checks() -> None:
     model = BrickDetector(DetectorConfig(width=8))
     raw = model(torch.zeros(2, 3, 96, 128))
     assert raw.shape == (2, 12, 16, 9)
-    with pytest.raises(PgswarmError, match="multiples of 16"):
-        model.detect(np.zeros((100, 128, 3), np.uint8))
+    with pytest.raises(PgswarmError, match="empty image"):
+        model.detect(np.zeros((0, 128, 3), np.uint8))
     with pytest.raises(PgswarmError, match="uint8"):
         model.detect(np.zeros((96, 128, 3), np.float32))
 
@@ -149,3 +149,25 @@ def test_shipped_weights_find_bricks_in_fresh_twin_views() -> None:
     )
     m, per_class = mean_average_precision(model.detect(views.images), views.boxes, views.labels, 4)
     assert m > 0.85, per_class
+    # Any size, read-only arrays included: the detector pads to multiples of 16 itself. A view
+    # cut to 301 x 227 px finds the boxes the full view finds inside the cut, clipped to it.
+    import warnings
+
+    full = views.images[:8]
+    cut = full[:, :227, :301]
+    cut.setflags(write=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. torch's "The given NumPy array is not writable"
+        got = model.detect(cut)
+    want = model.detect(np.ascontiguousarray(full))
+    compared = 0
+    for dets, ref in zip(got, want, strict=True):
+        assert all(0 <= d.box[0] <= d.box[2] <= 301 for d in dets)
+        assert all(0 <= d.box[1] <= d.box[3] <= 227 for d in dets)
+        for r in (r for r in ref if r.box[2] < 290 and r.box[3] < 216):  # away from the cut
+            same = [
+                box_iou(np.array(d.box), np.array(r.box))[0, 0] for d in dets if d.label == r.label
+            ]
+            assert max(same, default=0.0) > 0.9, r
+            compared += 1
+    assert compared >= 8
