@@ -732,7 +732,8 @@ class RobotSkills:
         seen = next((o for o in self.bricks.observe() if o.handle == handle), None)
         # A brick in a row, or against a wall, is picked docked square to it (as for a
         # place): the arm reaches straight in and never sweeps into the wall or along the
-        # row; the pick then grasps from where the base stands. ``docked`` says where.
+        # row; the pick then grasps from where the base stands. ``docked`` says where. One
+        # on its side is the exception (below).
         docked: str | None = None
         normal: np.ndarray | None = None
         row = None if seen is None else self._row_of(seen.x, seen.y)  # the brick's row, if any
@@ -742,13 +743,16 @@ class RobotSkills:
             last = self._row_seen.get(handle)
             if last is not None and self.robot.time() - last[1] <= self.config.row_memory:
                 row = last[0]
-        if seen is not None:
+        lying_max = self.config.lying_z_max
+        sideways = seen is not None and on_its_side(seen.local) and seen.z <= lying_max
+        if seen is not None and not sideways:
+            # (one on its side on the floor needs its long side across the fingers: the
+            # approach drives round to grasp it so, in a row too: one lying across a row is
+            # reached from along the row, the base over the rows in front, which a fill keeps
+            # empty. One resting on another, or on its end, is docked for as before.)
             if row is not None:
                 docked, normal = row, self._row_normal(self.layout.areas[row])
-            elif (wall := self._wall_near(seen.x, seen.y)) is not None and not on_its_side(
-                seen.local
-            ):
-                # (one on its side needs its long side across the fingers: the approach)
+            elif (wall := self._wall_near(seen.x, seen.y)) is not None:
                 docked, normal = "the wall", wall
         if seen is not None and normal is not None:
             if self.holding() is None:

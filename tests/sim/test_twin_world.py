@@ -319,6 +319,38 @@ def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> 
     assert not world.scene.warnings()
 
 
+@pytest.mark.parametrize(
+    "quat",
+    [
+        (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0),  # its length across the row
+        (0.5, -0.5, 0.5, 0.5),  # its length along the row
+    ],
+)
+def test_a_brick_on_its_side_in_a_row_in_front_is_taken_out(layout, quat) -> None:
+    """A white brick on its side in area4, in front of area3: the robot filling area3 takes it
+    out to the field (across its 63.6 mm length, whichever way it lies: docked square to the
+    row the fingers would close on its 19.2 mm across the row and miss, so it is approached
+    like a floor brick on its side) and then lays its green."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 1, "white": 1}, seed=3)
+    white = world.scene.brick("white_0")
+    x, y = (float(v) for v in layout.areas["area4"].slots()[1])
+    qpos = world.scene.data.qpos
+    qpos[white.qpos : white.qpos + 3] = (x, y, 0.0159 + 1e-4)
+    qpos[white.qpos + 3 : white.qpos + 7] = quat
+    mujoco.mj_forward(world.scene.model, world.scene.data)
+    for _ in range(10):
+        world.step()
+    assert world.area_counts()[("area4", "white")] == 1
+    skills = world.robot("r0")
+    delivered = collect_in(world, "green", "field", "area3", 1, 200.0, 0)
+    assert delivered == 1, skills.events
+    picked = next(e for e in skills.events if e.kind == "picked")
+    assert picked.colour == "white" and picked.area == "area4" and "63.6 mm" in picked.detail
+    counts = world.area_counts()
+    assert counts[("area4", "white")] == 0 and counts[("area3", "green")] == 1
+    assert not world.scene.warnings()
+
+
 def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
     """A brick shoved against the west wall (1.6 cm off it, long side along it): the robot
     docks facing the wall with the arm ready ahead, picks, backs off, then swings the brick
