@@ -557,11 +557,14 @@ class RobotSkills:
         return out
 
     def row_view(self, area: str) -> dict[str, int] | None:
-        """{colour: n} of the bricks seen lying seated in ``area`` now (as ``visible_bricks``
-        marks them seated), or None unless the whole row is seen well: every slot within
-        ``occupancy_range``, ``watch_fov_margin`` inside the field of view, and no neighbour
-        within ``watch_clearance`` of the line of sight to it. The held brick is not counted.
-        Unlike ``visible_bricks`` this marks no row as filled (no effect on driving)."""
+        """{colour: n} of the bricks seen lying in ``area`` now (attributed to it as
+        ``visible_bricks`` does: the nearest row within ``row_apron``, so the pose error does
+        not move a brick out of its row's count; one pushed a little off its row still counts),
+        or None unless the whole row is seen well: every slot within ``occupancy_range``,
+        ``watch_fov_margin`` inside the field of view, and no neighbour within
+        ``watch_clearance`` of the line of sight to it. The held brick is not counted; one this
+        robot let fall off a row is (it lies there). Unlike ``visible_bricks`` this marks no
+        row as filled (no effect on driving)."""
         slots = self.slots(area)
         x, y, h = self.pose()
         cfg = self.config
@@ -584,8 +587,6 @@ class RobotSkills:
             if ob.z > cfg.lying_z_max or self._row_of(ob.x, ob.y) != area:
                 continue
             if held is not None and math.hypot(ob.x - held[0], ob.y - held[1]) <= HELD_RADIUS:
-                continue
-            if ob.handle in self._uncounted or not self._seated(area, ob.x, ob.y, cfg.seat_margin):
                 continue
             out[ob.colour] = out.get(ob.colour, 0) + 1
         return out

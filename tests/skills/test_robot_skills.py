@@ -195,10 +195,11 @@ def test_the_held_brick_is_neither_seen_nor_occupying_a_slot() -> None:
 
 
 def test_a_row_is_counted_only_when_it_is_seen_whole() -> None:
-    """row_view counts the bricks seated in a row by colour (a brick off the row's end, or in
-    the row behind, does not count) from a pose 0.55 m in front of it facing it; it gives
-    None when a slot leaves the field of view, when the row is out of occupancy range, and
-    when a neighbour stands in the line of sight."""
+    """row_view counts the bricks lying in a row by colour (one a little off the row's end
+    counts, one the robot let fall there too; one beyond the row's apron or in the row behind
+    does not) from a pose 0.55 m in front of it facing it; it gives None when a slot leaves
+    the field of view, when the row is out of occupancy range, and when a neighbour stands in
+    the line of sight."""
     from pgswarm.scenario import load_scenario
     from pgswarm.sim.twin_world import TwinWorld
 
@@ -212,9 +213,11 @@ def test_a_row_is_counted_only_when_it_is_seen_whole() -> None:
     skills.pose = lambda: tuple(pose)  # type: ignore[method-assign,assignment,return-value]
     source = _SeenBricks(skills.bricks)
     skills.bricks = source  # type: ignore[assignment]
-    source.seen = [("green", float(x), float(y)) for x, y in slots[:3]]
-    source.seen += [("green", float(area3.high[0]) + 0.04, cy)]  # off the row's end
+    source.seen = [("green", float(x), float(y)) for x, y in slots[:2]]
+    source.seen += [("green", float(area3.high[0]) + 0.02, cy)]  # a little off the row's end
+    source.seen += [("green", float(area3.high[0]) + 0.08, cy)]  # on the floor beside it
     source.seen += [("yellow", float(slots[3][0]), float(area2.center[1]))]  # the row behind
+    skills._uncounted.add(0)  # one the robot let fall off a row lies there all the same
     assert skills.row_view("area3") == {"green": 3}
     assert skills.row_view("area2") == {"yellow": 1}
     pose[2] = math.pi / 2 + math.radians(30)  # the row's far end leaves the view
