@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -551,13 +552,8 @@ def test_a_replanning_storm_ends_the_run_instead_of_looping() -> None:
     assert summarise(built, outcome, ticks).outcome == "replan_storm"
 
 
-def test_a_twin_row_found_short_after_its_step_is_refilled(tmp_path) -> None:
-    """The swarm starts believing area1-3 laid (the problem's initial state; two bricks per
-    row), but area3 holds one green: the other lies in the field, as if knocked out. The
-    LoCoBot filling area4 sees area3 short from in front of it; its view is taken as a sensor
-    report of area3 (a 'row' event), the agent replans to refill area3 and the run completes
-    with every row full. Without the row watch it would finish with area3 short, and the
-    world check (which covers goal atoms the initial state holds) says goal_not_held."""
+def _believing_three_rows_laid(tmp_path) -> Path:
+    """A copy of brick_layering whose problem starts with area1-3 laid (area4 empty)."""
     import shutil
 
     from pgswarm.scenario import SCENARIOS_DIR
@@ -569,6 +565,17 @@ def test_a_twin_row_found_short_after_its_step_is_refilled(tmp_path) -> None:
     (folder / "problem.pddl").write_text(
         problem.replace("(area1-empty) (area2-empty) (area3-empty)", start)
     )
+    return folder
+
+
+def test_a_twin_row_found_short_after_its_step_is_refilled(tmp_path) -> None:
+    """The swarm starts believing area1-3 laid (the problem's initial state; two bricks per
+    row), but area3 holds one green: the other lies in the field, as if knocked out. The
+    LoCoBot filling area4 sees area3 short from in front of it; its view is taken as a sensor
+    report of area3 (a 'row' event), the agent replans to refill area3 and the run completes
+    with every row full. Without the row watch it would finish with area3 short, and the
+    world check (which covers goal atoms the initial state holds) says goal_not_held."""
+    folder = _believing_three_rows_laid(tmp_path)
     opts = RunOptions(
         str(folder), world="twin", agents=1, seed=0, bricks_per_area=2, max_ticks=24_000
     )
@@ -596,17 +603,7 @@ def test_the_world_check_covers_goal_atoms_the_initial_state_already_holds(tmp_p
     """A problem whose initial state says area1-3 are laid, in a world whose rows are empty:
     the agents fill area4 (all their plan asks) and are done, but the world holds only area4,
     so the run is goal_not_held, never completed."""
-    import shutil
-
-    from pgswarm.scenario import SCENARIOS_DIR
-
-    folder = tmp_path / "brick_layering"
-    shutil.copytree(SCENARIOS_DIR / "brick_layering", folder)
-    problem = (folder / "problem.pddl").read_text()
-    start = "(area1-contains red-brick) (area2-contains yellow-brick) (area3-contains green-brick)"
-    (folder / "problem.pddl").write_text(
-        problem.replace("(area1-empty) (area2-empty) (area3-empty)", start)
-    )
+    folder = _believing_three_rows_laid(tmp_path)
     result = run(RunOptions(str(folder), layout="physical", agents=4, seed=1))
     assert result.plans()[0].count("fill-area") == 1
     assert result.outcome == "goal_not_held" and result.world_goal is False
