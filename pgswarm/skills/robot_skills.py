@@ -436,7 +436,7 @@ class RobotSkills:
             area = self._row_of(ob.x, ob.y)
             seated = True
             if area is not None:
-                self._row_seen[ob.handle] = (area, self.robot.time())
+                self._remember_row(ob.handle, area)
                 self._filled[area] = None
                 # A brick this robot let fall off a row is its own to tidy, however it looks.
                 seated = (
@@ -592,6 +592,15 @@ class RobotSkills:
         return out
 
     # ---------------------------------------------------------------- helpers
+
+    def _remember_row(self, handle: int, area: str) -> None:
+        """Note that brick ``handle`` was seen in ``area`` now (for a pick's ``row_memory``);
+        entries older than that are dropped now and then (a camera's track ids keep coming)."""
+        now = self.robot.time()
+        self._row_seen[handle] = (area, now)
+        if len(self._row_seen) > 256:
+            keep = now - self.config.row_memory
+            self._row_seen = {h: e for h, e in self._row_seen.items() if e[1] >= keep}
 
     def _twist(self, v: float, w: float) -> None:
         """Send a base twist; while holding a brick, ramp it within the gentler carry limits
