@@ -296,16 +296,15 @@ def test_parity_two_agent_processes_complete_as_in_process(
 
     1. The same seed twice over DDS, every process with another PYTHONHASHSEED: the same run,
        tick for tick (ticks, final poses to the micrometre, every delivery's tick, plans,
-       replans), and no lock-step wait ran out (a late packet would be heard a tick late).
+       replans), and no lock-step wait ran out (a late packet would be heard a tick late)
+       but the one an agent spends on a peer that finished before it and left.
     2. Seeds 0-2 over DDS against in-process: compared as rates, not seed by seed. One seed's
        outcome is one draw (the two differ in the neighbour poses: packets of estimates versus
-       the world's truth, and in the bumper, and a small difference grows as between seeds),
-       and seed 0 in-process currently ends goal_not_held (a known twin weakness, a wrong brick
-       left in a row; over DDS seed 0 completes). Both complete at least 2 of the 3; on the
-       seeds both complete, the same bricks in the same rows and time within a factor of 2.
-       Measured when this was written (the twin's code moves these): DDS 3,497 / 4,717 / 4,760
-       ticks for seeds 0 / 1 / 2, all complete; in-process goal_not_held (7,139) / 7,803 /
-       3,889.
+       the world's truth, and in the bumper, and a small difference grows as between seeds).
+       Both complete at least 2 of the 3; on the seeds both complete, the same bricks in the
+       same rows and time within a factor of 2. Measured last (the twin's code moves these):
+       DDS 3,440 / 5,780 / 4,747 ticks for seeds 0 / 1 / 2, in-process 4,108 / 5,583 / 4,675,
+       all complete (at stop 20 in-process seed 0 ended goal_not_held).
     """
     seeds = (0, 1, 2)
     dds = {
@@ -321,7 +320,10 @@ def test_parity_two_agent_processes_complete_as_in_process(
     for served_k, results_k in [*dds.values(), (again, again_results)]:
         assert served_k["stopped"] == "all agents done"
         for r in results_k:
-            assert r["lockstep_timeouts"] == 0 and r["watchdog_stops"] == 0
+            # A peer that finished first and left costs the other one wait (by design); any
+            # other wait that ran out would hand a packet a tick late.
+            outlived = any(o["ticks"] < r["ticks"] for o in results_k if o is not r)
+            assert r["lockstep_timeouts"] <= int(outlived) and r["watchdog_stops"] == 0
             assert r["packets"]["dropped"] == 0 and r["packets"]["by_reason"]["forged"] == 0
 
     goal = {
