@@ -60,3 +60,22 @@ def twin_fleet() -> Callable[..., Path]:
         return path
 
     return make
+
+
+@pytest.fixture
+def serve_twin() -> Callable[..., object]:
+    """``start(out, domain, agents, *extra, env=None)``: a ``pgswarm twin serve`` process (one
+    brick per area, no camera, quiet) on DDS domain ``domain`` for ``agents`` agents, writing
+    ``out/serve.json``; ``extra``: more options; ``env``: its environment (default this one's).
+    Returns the ``subprocess.Popen``."""
+    import subprocess
+
+    def start(
+        out: Path, domain: int, agents: int, *extra: str, env: dict[str, str] | None = None
+    ) -> subprocess.Popen[bytes]:
+        cmd = [sys.executable, "-m", "pgswarm.cli", "twin", "serve", "--agents", str(agents)]
+        cmd += ["--bricks-per-area", "1", "--domain", str(domain), "--camera-rate", "0"]
+        cmd += ["--result", str(out / "serve.json"), "--quiet", *extra]
+        return subprocess.Popen(cmd, env=env)
+
+    return start

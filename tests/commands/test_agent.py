@@ -39,31 +39,6 @@ def _domain(offset: int) -> int:
     return 100 + (os.getpid() * 7 + offset) % 130
 
 
-def _serve(
-    tmp_path: Path, domain: int, agents: int, *extra: str, hash_seed: str | None = None
-) -> subprocess.Popen[bytes]:
-    return subprocess.Popen(
-        [
-            *CLI,
-            "twin",
-            "serve",
-            "--agents",
-            str(agents),
-            "--bricks-per-area",
-            "1",
-            "--domain",
-            str(domain),
-            "--camera-rate",
-            "0",
-            "--result",
-            str(tmp_path / "serve.json"),
-            "--quiet",
-            *extra,
-        ],
-        env=_env(hash_seed),
-    )
-
-
 def _env(hash_seed: str | None) -> dict[str, str]:
     return ENV if hash_seed is None else {**ENV, "PYTHONHASHSEED": hash_seed}
 
@@ -103,10 +78,12 @@ def _finish(procs: list[subprocess.Popen[bytes]], timeout: float) -> list[int]:
     return codes
 
 
-def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path, twin_fleet: Callable[..., Path]):
+def test_one_robot_over_dds_drives_as_in_process(
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
+):
     domain = _domain(1)
     fleet = twin_fleet(tmp_path, domain)
-    server = _serve(tmp_path, domain, 1, "--duration", "10")
+    server = serve_twin(tmp_path, domain, 1, "--duration", "10", env=ENV)
     agent = _agent(fleet, tmp_path, "locobot1", "--server-timeout", "3")
     _finish([server], timeout=150)
     _finish([agent], timeout=30)
@@ -132,7 +109,7 @@ def test_one_robot_over_dds_drives_as_in_process(tmp_path: Path, twin_fleet: Cal
 
 
 def test_one_agent_process_completes_the_mission_as_in_process(
-    tmp_path: Path, twin_fleet: Callable[..., Path]
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
 ):
     """The parity case of the default suite: serve + one agent process (one brick per row,
     seed 0) complete Brick Layering, and so does the in-process twin run of the same seed: the
@@ -141,7 +118,7 @@ def test_one_agent_process_completes_the_mission_as_in_process(
     lock-step and its sensor path)."""
     domain = _domain(2)
     fleet = twin_fleet(tmp_path, domain)
-    server = _serve(tmp_path, domain, 1, "--exit-when-done")
+    server = serve_twin(tmp_path, domain, 1, "--exit-when-done", env=ENV)
     agent = _agent(fleet, tmp_path, "locobot1")
     assert _finish([server, agent], timeout=300) == [0, 0]
     served = json.loads((tmp_path / "serve.json").read_text())
@@ -261,6 +238,7 @@ def test_lockstep_inbox_hears_the_same_whatever_the_packets_timing():
 
 def _dds_run(
     twin_fleet: Callable[..., Path],
+    serve_twin: Callable[..., Any],
     out: Path,
     offset: int,
     seed: int,
@@ -273,7 +251,7 @@ def _dds_run(
     domain = _domain(offset)
     fleet = twin_fleet(out, domain)
     s = str(seed)
-    server = _serve(out, domain, 2, "--exit-when-done", "--seed", s, hash_seed=hash_seeds[0])
+    server = serve_twin(out, domain, 2, "--exit-when-done", "--seed", s, env=_env(hash_seeds[0]))
     agents = [
         _agent(fleet, out, f"locobot{i}", "--radio-range", "1.0", "--seed", s, hash_seed=h)
         for i, h in ((1, hash_seeds[1]), (2, hash_seeds[2]))
@@ -290,7 +268,7 @@ _SAME_RUN = ("done", "ticks", "time", "plan", "epoch", "replans", "deliveries", 
 
 @pytest.mark.slow
 def test_parity_two_agent_processes_complete_as_in_process(
-    tmp_path: Path, twin_fleet: Callable[..., Path]
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
 ):
     """Serve + 2 agent processes on loopback, lock-stepped, against the in-process twin runs.
 
@@ -308,9 +286,12 @@ def test_parity_two_agent_processes_complete_as_in_process(
     """
     seeds = (0, 1, 2)
     dds = {
-        k: _dds_run(twin_fleet, tmp_path / f"seed{k}", 10 + k, k, ("11", "12", "13")) for k in seeds
+        k: _dds_run(twin_fleet, serve_twin, tmp_path / f"seed{k}", 10 + k, k, ("11", "12", "13"))
+        for k in seeds
     }
-    again, again_results = _dds_run(twin_fleet, tmp_path / "seed0-again", 20, 0, ("21", "22", "23"))
+    again, again_results = _dds_run(
+        twin_fleet, serve_twin, tmp_path / "seed0-again", 20, 0, ("21", "22", "23")
+    )
     served, results = dds[0]
     print("DDS ticks", {k: v[0]["ticks"] for k, v in dds.items()}, "again", again["ticks"])
     assert again["ticks"] == served["ticks"] and again["robot_poses"] == served["robot_poses"]
@@ -403,12 +384,14 @@ def test_killing_one_agent_process_the_other_finishes(
 
 
 @pytest.mark.slow
-def test_camera_perception_runs_over_dds(tmp_path: Path, twin_fleet: Callable[..., Path]):
+def test_camera_perception_runs_over_dds(
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
+):
     """The real robots' perception level (AprilTags, the brick detector, depth) on the served
     twin's images: it ticks every control period, aims the camera and drives."""
     domain = _domain(6)
     fleet = twin_fleet(tmp_path, domain)
-    server = _serve(tmp_path, domain, 1, "--duration", "6", "--camera-rate", "5")
+    server = serve_twin(tmp_path, domain, 1, "--duration", "6", "--camera-rate", "5", env=ENV)
     agent = _agent(fleet, tmp_path, "locobot1", "--perception", "camera", "--server-timeout", "5")
     _finish([server], timeout=300)
     _finish([agent], timeout=60)

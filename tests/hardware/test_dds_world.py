@@ -21,6 +21,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -33,31 +34,7 @@ ENV = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1", "OMP_WAIT_POLIC
 CLI = [sys.executable, "-m", "pgswarm.cli"]
 FAST_DOMAIN = 230
 SLOW_DOMAIN = 231
-
-
-def _serve(tmp_path: Path, domain: int, agents: int, *extra: str) -> subprocess.Popen[bytes]:
-    return subprocess.Popen(
-        [
-            *CLI,
-            "twin",
-            "serve",
-            "--agents",
-            str(agents),
-            "--bricks-per-area",
-            "1",
-            "--domain",
-            str(domain),
-            "--camera-rate",
-            "0",
-            "--tick-timeout",
-            "2",
-            "--result",
-            str(tmp_path / "serve.json"),
-            "--quiet",
-            *extra,
-        ],
-        env=ENV,
-    )
+TICK_TIMEOUT = ("--tick-timeout", "2")
 
 
 def _finish(proc: subprocess.Popen[bytes], timeout: float) -> int:
@@ -79,13 +56,15 @@ def _opts(fleet: Path | None, **kw: object) -> RunOptions:
     return RunOptions("brick_layering", **base)  # type: ignore[arg-type]
 
 
-def test_the_world_contract_over_dds(tmp_path: Path, twin_fleet: Callable[..., Path]) -> None:
+def test_the_world_contract_over_dds(
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
+) -> None:
     from pgswarm.hardware.dds import DdsNode
     from pgswarm.hardware.dds_world import DdsWorld, HardwareWorldError
     from pgswarm.hardware.ros_types import ros_types, time_msg
 
     fleet = twin_fleet(tmp_path, FAST_DOMAIN)
-    server = _serve(tmp_path, FAST_DOMAIN, 1, "--duration", "20")
+    server = serve_twin(tmp_path, FAST_DOMAIN, 1, "--duration", "20", *TICK_TIMEOUT, env=ENV)
     try:
         run = build(_opts(fleet, seed=3))
         world = run.world
@@ -172,10 +151,10 @@ def test_fleet_and_option_errors_name_the_key(
 
 @pytest.mark.slow
 def test_pgswarm_run_on_served_twin_robots_completes(
-    tmp_path: Path, twin_fleet: Callable[..., Path]
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
 ) -> None:
     fleet = twin_fleet(tmp_path, SLOW_DOMAIN)
-    server = _serve(tmp_path, SLOW_DOMAIN, 2, "--duration", "1200")
+    server = serve_twin(tmp_path, SLOW_DOMAIN, 2, "--duration", "1200", *TICK_TIMEOUT, env=ENV)
     started = time.perf_counter()
     try:
         code = subprocess.run(
@@ -220,15 +199,25 @@ def test_pgswarm_run_on_served_twin_robots_completes(
 
 @pytest.mark.slow
 def test_real_time_world_without_an_area_sensor(
-    tmp_path: Path, twin_fleet: Callable[..., Path]
+    tmp_path: Path, twin_fleet: Callable[..., Path], serve_twin: Callable[..., Any]
 ) -> None:
     """Real robots' settings (wall clock, camera perception, no area sensor) on a twin served
     in real time: steps take the control period of wall time, and the counts are not faked."""
     from pgswarm.hardware.dds_world import DdsWorld
 
     fleet = twin_fleet(tmp_path, SLOW_DOMAIN, use_sim_time=False, area_counts_topic=None)
-    server = _serve(
-        tmp_path, SLOW_DOMAIN, 1, "--rate", "1", "--duration", "40", "--camera-rate", "5"
+    server = serve_twin(
+        tmp_path,
+        SLOW_DOMAIN,
+        1,
+        "--rate",
+        "1",
+        "--duration",
+        "40",
+        "--camera-rate",
+        "5",
+        *TICK_TIMEOUT,
+        env=ENV,
     )
     try:
         world = build(_opts(fleet, perception="camera")).world
