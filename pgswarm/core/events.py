@@ -32,12 +32,16 @@ SkillEventKind = Literal[
     "put_down_failed",
     "release_failed",
     "dropped",
+    "tipped",
+    "tip_failed",
 ]
 """What a skill event says happened.
 
 picked: a brick is in the gripper (``area`` says which row it came from, None for the floor);
 placed: the held brick is in ``area`` (at ``slot``, or beside it after slipped_into_row);
 put_down: the held brick is on the floor; dropped: a held brick fell out of the gripper;
+tipped: a brick on its side was pushed over onto its flat face before a pick (tip_failed: it
+was not);
 the ``*_failed`` kinds, missed_row and slipped_into_row explain an outcome (``detail``).
 """
 

@@ -53,6 +53,7 @@ __all__ = [
     "Place",
     "Ready",
     "Retreat",
+    "TipOver",
     "grasp_skew",
     "grasp_width",
     "on_its_side",
@@ -610,6 +611,80 @@ class Ready(ArmSkill):
     def _run(self) -> Iterator[None]:
         self.robot.set_gripper(GRIPPER_OPENING[1])
         yield from self._move_joints(self.kin.require_top_down(self.target, self._q()))
+
+
+class TipOver(ArmSkill):
+    """Tip a brick lying on its side onto its flat face: the closed fingers come down beside
+    its upper half and sweep across it, square to the waist-to-brick line.
+
+    For a brick on its side whose long axis points at a wall (its end within a few cm of it):
+    the only grasp of such a brick is across its length, end face to end face, and one finger
+    cannot get between its end and the wall. Lying flat it is taken across its 31.8 mm side
+    from a base docked facing the wall, the fingers clear of the wall.
+
+    Args:
+        estimate: the brick's pose in the robot frame (None: the skill fails as ``missed``).
+        obstacles: other bricks' (x, y) in the robot frame [m]; the sweep starts on the side
+            whose nearest one is farther.
+        height: tool point above the floor during the sweep [m] (the pads reach 8.4 mm below
+            it: they push the brick above its centre, 15.9 mm up, so it tips rather than slides).
+        start, end: lateral tool offsets from the brick's centre at the start (clear of the
+            brick: its half width 9.6 mm plus the closed pad's outer face 20 mm) and the end of
+            the sweep, on the far side [m].
+    (others: as :class:`ArmSkill`.) ``direction`` is the unit (2,) sweep direction used.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        kinematics: ArmKinematics,
+        estimate: Callable[[], BrickEstimate | None],
+        config: GraspConfig | None = None,
+        dt: float = 0.02,
+        obstacles: Callable[[], list[tuple[float, float]]] | None = None,
+        height: float = 0.03,
+        start: float = 0.04,
+        end: float = 0.025,
+    ):
+        super().__init__(robot, kinematics, config, dt)
+        self.estimate = estimate
+        self.obstacles = obstacles or (lambda: [])
+        self.height = height
+        self.start = start
+        self.end = end
+        self.direction: np.ndarray | None = None
+
+    def _run(self) -> Iterator[None]:
+        est = self.estimate()
+        if est is None:
+            raise _SkillError("missed", "no brick estimate")
+        centre = np.array([est.x, est.y])
+        radial = centre - np.asarray(ARM_BASE[:2])
+        radial /= max(float(np.hypot(*radial)), 1e-9)
+        lateral = np.array([-radial[1], radial[0]])
+
+        def room(side: float) -> float:
+            gaps = [
+                float(np.hypot(*(np.asarray(o) - (centre + side * self.start * lateral))))
+                for o in self.obstacles()
+            ]
+            return min(gaps, default=math.inf)
+
+        side = 1.0 if room(1.0) >= room(-1.0) else -1.0
+        self.direction = -side * lateral
+        begin = np.array([*(centre + side * self.start * lateral), self.height])
+        finish = np.array([*(centre - side * self.end * lateral), self.height])
+        lift = self.config.lift_height
+        above = begin + np.array([0.0, 0.0, lift - self.height])
+        self.robot.close_gripper()
+        q_above = self.kin.require_top_down(above, self._q())
+        yield from self._move_joints(q_above)
+        yield from self._wait(self.config.close_time)
+        yield from self._move_line(above, begin, q_above)
+        yield from self._move_line(begin, finish, self._q())
+        yield from self._move_line(
+            finish, finish + np.array([0.0, 0.0, lift - self.height]), self._q()
+        )
 
 
 class Carry(ArmSkill):

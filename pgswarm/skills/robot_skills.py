@@ -72,6 +72,7 @@ from pgswarm.grasp import (
     Place,
     Ready,
     Retreat,
+    TipOver,
     grasp_skew,
     grasp_width,
     on_its_side,
@@ -144,6 +145,12 @@ class SkillsConfig:
     max_skew: float = math.radians(8.0)
     wall_clearance: float = 0.01
     wall_pick: float = 0.1
+    wall_tip: float = 0.2
+    """A brick on its side whose long axis points at a wall (within 45 deg of its normal) and
+    whose centre is this near it [m] is tipped flat first (:class:`~pgswarm.grasp.TipOver`,
+    docked facing the wall), then picked as a flat one: across its length one finger cannot
+    get between its end and the wall, and an approach from along the wall puts the base
+    through it (measured: an end 1 and 3 cm off the wall, 0 of 3 picked in 240 s)."""
     carry_angular: float = 0.7
     carry_accel: tuple[float, float] = (0.4, 1.5)
     pick_reach_margin: float = 0.05
@@ -755,6 +762,11 @@ class RobotSkills:
                 row = last[0]
         lying_max = self.config.lying_z_max
         sideways = seen is not None and on_its_side(seen.local) and seen.z <= lying_max
+        if sideways and seen is not None and (wall := self._pointing_at_wall(seen)) is not None:
+            seen = yield from self._tip_over(handle, seen, wall)
+            if seen is None:
+                return False
+            sideways = on_its_side(seen.local) and seen.z <= lying_max
         if seen is not None and not sideways:
             # (one on its side on the floor needs its long side across the fingers: the
             # approach drives round to grasp it so, in a row too: one lying across a row is
@@ -850,6 +862,76 @@ class RobotSkills:
             )
             yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
         return ok
+
+    def _pointing_at_wall(self, seen: BrickObservation) -> np.ndarray | None:
+        """(2,) outward normal of the wall within ``wall_tip`` [m] of brick ``seen`` that its
+        long axis points at (within 45 deg), or None."""
+        half = np.asarray(self.layout.arena, float) / 2
+        gaps = [half[0] - seen.x, half[0] + seen.x, half[1] - seen.y, half[1] + seen.y]
+        k = int(np.argmin(gaps))
+        if gaps[k] > self.config.wall_tip:
+            return None
+        yaw = seen.local.yaw + self.pose()[2]  # the long axis in the world
+        along_x = abs(math.cos(yaw)) >= abs(math.sin(yaw))
+        if along_x != (k < 2):
+            return None
+        return np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]][k])
+
+    def _tip_over(
+        self, handle: int, seen: BrickObservation, normal: np.ndarray
+    ) -> Generator[None, None, BrickObservation | None]:
+        """Dock facing the wall with the brick dead ahead, tip it flat (:class:`TipOver`), and
+        return how it is seen now (None, after a ``pick_failed`` note: no dock, or lost)."""
+        ready = Ready(self.robot, self.kin, self.grasp, self.dt, self.config.place_reach)
+        yield from self._run_skill(ready)
+        if not (yield from self._dock(self._facing(normal, np.array([seen.x, seen.y])))):
+            self._note(
+                "pick_failed",
+                "could not dock at the wall to tip it flat",
+                colour=seen.colour,
+                brick=handle,
+            )
+            return None
+        yield from self._settle()
+
+        def obstacles() -> list[tuple[float, float]]:
+            return [
+                (ob.local.x, ob.local.y)
+                for ob in self.bricks.observe()
+                if ob.handle != handle and ob.z <= self.config.floor_z_max
+            ]
+
+        tip = TipOver(
+            self.robot,
+            self.kin,
+            lambda: self.bricks.estimate(handle),
+            self.grasp,
+            self.dt,
+            obstacles=obstacles,
+        )
+        ok = yield from self._run_skill(tip)
+        yield from self._settle()
+        after = next((o for o in self.bricks.observe() if o.handle == handle), None)
+        flat = after is not None and not on_its_side(after.local)
+        self._note(
+            "tipped" if ok and flat else "tip_failed",
+            "tipped flat"
+            if ok and flat
+            else (
+                f"{tip.failure}: {tip.detail}"
+                if not ok
+                else "still on its side"
+                if after
+                else "lost from view"
+            ),
+            colour=seen.colour,
+            brick=handle,
+        )
+        if after is None:
+            self._note(
+                "pick_failed", "lost from view after tipping", colour=seen.colour, brick=handle
+            )
+        return after
 
     def _row_normal(self, area: Area) -> np.ndarray:
         """(2,) unit vector across the area's long side, away from the field."""

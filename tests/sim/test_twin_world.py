@@ -365,6 +365,40 @@ def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
     assert not world.scene.warnings()
 
 
+@pytest.mark.parametrize(
+    ("quat", "half", "tipped"),
+    [
+        ((math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0), 0.0318, True),  # its end at the wall
+        ((0.5, -0.5, 0.5, 0.5), 0.0096, False),  # its long side along the wall
+    ],
+)
+def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, tipped) -> None:
+    """A green on its side 1 cm off the south wall. End on to the wall, one finger of the
+    end-to-end grasp cannot get between brick and wall: the robot docks facing the wall, tips
+    it flat and picks it across its 31.8 mm side. Long side along the wall, it is approached
+    and taken end to end as in the open."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=0)
+    brick = world.scene.brick("green_0")
+    qpos = world.scene.data.qpos
+    qpos[brick.qpos : brick.qpos + 3] = (0.6, -layout.arena[1] / 2 + 0.01 + half, 0.0159 + 1e-4)
+    qpos[brick.qpos + 3 : brick.qpos + 7] = quat
+    mujoco.mj_forward(world.scene.model, world.scene.data)
+    for _ in range(10):
+        world.step()
+    skills = world.robot("r0")
+    delivered = collect_in(world, "green", "field", "area3", 1, 120.0, 0)
+    assert delivered == 1, skills.events
+    kinds = [e.kind for e in skills.events]
+    picked = next(e for e in skills.events if e.kind == "picked")
+    if tipped:
+        assert kinds.index("tipped") < kinds.index("picked") and "tip_failed" not in kinds
+        assert "width 31.8 mm, from the wall" in picked.detail
+    else:
+        assert "tipped" not in kinds and "width 63.6 mm" in picked.detail
+    assert world.area_counts()[("area3", "green")] == 1
+    assert not world.scene.warnings()
+
+
 def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> None:
     """A green brick shoved into area3 blocks the way to area1 (the base stands over area3 to
     place there): the robot filling area1 takes it out to the field first, then delivers."""
