@@ -591,9 +591,10 @@ def _segment_distance(
 
 
 class Ready(ArmSkill):
-    """The arm straight ahead, tool ``reach`` [m] in front of the waist at ``height`` [m], gripper
-    open: the pose to dock in before picking a brick that lies against a wall, so that the
-    pick's own move to the pre-grasp is short and never sweeps the arm sideways into the wall.
+    """The arm out at waist angle ``bearing`` [rad] (0: straight ahead), tool ``reach`` [m]
+    from the waist at ``height`` [m], gripper open: the pose to dock in before picking a brick
+    that lies against a wall, so that the pick's own move to the pre-grasp is short and never
+    sweeps the arm sideways into the wall.
     """
 
     def __init__(
@@ -604,9 +605,14 @@ class Ready(ArmSkill):
         dt: float = 0.02,
         reach: float = 0.15,
         height: float = 0.12,
+        bearing: float = 0.0,
     ):
         super().__init__(robot, kinematics, config, dt)
-        self.target = (ARM_BASE[0] + reach, ARM_BASE[1], height)
+        self.target = (
+            ARM_BASE[0] + reach * math.cos(bearing),
+            ARM_BASE[1] + reach * math.sin(bearing),
+            height,
+        )
 
     def _run(self) -> Iterator[None]:
         self.robot.set_gripper(GRIPPER_OPENING[1])

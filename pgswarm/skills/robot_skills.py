@@ -59,7 +59,7 @@ from pgswarm.core.geometry import wrap
 from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
-from pgswarm.facts import ARM_JOINTS
+from pgswarm.facts import ARM_JOINTS, BASE_RADIUS
 from pgswarm.grasp import (
     ARM_BASE,
     BRICK_SIZE,
@@ -145,6 +145,12 @@ class SkillsConfig:
     max_skew: float = math.radians(8.0)
     wall_clearance: float = 0.01
     wall_pick: float = 0.1
+    corner_clearance: float = 0.02
+    """A base docking to pick next to a wall keeps this gap from the walls beside it [m]
+    (:meth:`RobotSkills._facing`: in a corner it turns toward the side wall)."""
+    corner_skew: float = math.radians(20.0)
+    """Largest angle off the wall normal at which a pick docked in a corner reaches its brick
+    [rad] (:meth:`RobotSkills._facing`)."""
     wall_tip: float = 0.2
     """A brick on its side whose long axis points at a wall (within 45 deg of its normal) and
     whose centre is this near it [m] is tipped flat first (:class:`~pgswarm.grasp.TipOver`,
@@ -777,11 +783,7 @@ class RobotSkills:
             elif (wall := self._wall_near(seen.x, seen.y)) is not None:
                 docked, normal = "the wall", wall
         if seen is not None and normal is not None:
-            if self.holding() is None:
-                ready = Ready(self.robot, self.kin, self.grasp, self.dt, self.config.place_reach)
-                yield from self._run_skill(ready)
-            goal = self._facing(normal, np.array([seen.x, seen.y]))
-            if not (yield from self._dock(goal)):
+            if not (yield from self._dock_facing(normal, np.array([seen.x, seen.y]))):
                 self._note(
                     "pick_failed",
                     f"could not dock at {docked}",
@@ -867,24 +869,26 @@ class RobotSkills:
         """(2,) outward normal of the wall within ``wall_tip`` [m] of brick ``seen`` that its
         long axis points at (within 45 deg), or None."""
         half = np.asarray(self.layout.arena, float) / 2
-        gaps = [half[0] - seen.x, half[0] + seen.x, half[1] - seen.y, half[1] + seen.y]
+        yaw = seen.local.yaw + self.pose()[2]  # the long axis in the world
+        along_x = abs(math.cos(yaw)) >= abs(math.sin(yaw))
+        gaps = (
+            [half[0] - seen.x, half[0] + seen.x]
+            if along_x
+            else [half[1] - seen.y, half[1] + seen.y]
+        )
         k = int(np.argmin(gaps))
         if gaps[k] > self.config.wall_tip:
             return None
-        yaw = seen.local.yaw + self.pose()[2]  # the long axis in the world
-        along_x = abs(math.cos(yaw)) >= abs(math.sin(yaw))
-        if along_x != (k < 2):
-            return None
-        return np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]][k])
+        return np.array(
+            [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]][k + (0 if along_x else 2)]
+        )
 
     def _tip_over(
         self, handle: int, seen: BrickObservation, normal: np.ndarray
     ) -> Generator[None, None, BrickObservation | None]:
         """Dock facing the wall with the brick dead ahead, tip it flat (:class:`TipOver`), and
         return how it is seen now (None, after a ``pick_failed`` note: no dock, or lost)."""
-        ready = Ready(self.robot, self.kin, self.grasp, self.dt, self.config.place_reach)
-        yield from self._run_skill(ready)
-        if not (yield from self._dock(self._facing(normal, np.array([seen.x, seen.y])))):
+        if not (yield from self._dock_facing(normal, np.array([seen.x, seen.y]))):
             self._note(
                 "pick_failed",
                 "could not dock at the wall to tip it flat",
@@ -895,11 +899,24 @@ class RobotSkills:
         yield from self._settle()
 
         def obstacles() -> list[tuple[float, float]]:
-            return [
+            out = [
                 (ob.local.x, ob.local.y)
                 for ob in self.bricks.observe()
                 if ob.handle != handle and ob.z <= self.config.floor_z_max
             ]
+            # and the nearest point of each wall (a sweep toward a side wall in a corner)
+            x, y, h = self.pose()
+            c, s = math.cos(h), math.sin(h)
+            half = np.asarray(self.layout.arena, float) / 2
+            for wx, wy in (
+                (half[0], seen.y),
+                (-half[0], seen.y),
+                (seen.x, half[1]),
+                (seen.x, -half[1]),
+            ):
+                dx, dy = wx - x, wy - y
+                out.append((c * dx + s * dy, -s * dx + c * dy))
+            return out
 
         tip = TipOver(
             self.robot,
@@ -957,11 +974,57 @@ class RobotSkills:
         ][k]
 
     def _facing(self, normal: np.ndarray, xy: np.ndarray) -> tuple[float, float, float]:
-        """Base pose facing along ``normal`` (2,) with ``xy`` (2,) [m] dead ahead of the waist
-        at ``place_reach``."""
-        back = self.config.place_reach + ARM_BASE[0]
-        x, y = np.asarray(xy, float) - back * normal
-        return (float(x), float(y), math.atan2(normal[1], normal[0]))
+        """Base pose with the waist ``place_reach`` behind ``xy`` (2,) [m] along ``normal``
+        (2,), so the arm reaches ``xy`` along ``normal``: facing along it, or, in a corner
+        (the base would come nearer a side wall than its radius plus ``corner_clearance``),
+        turned toward that wall by as little as keeps it clear (15 deg steps, up to 90 deg:
+        then the arm reaches out to the side), and if that is not enough, reaching ``xy``
+        skewed by up to ``corner_skew`` [rad] from ``normal`` (grasps up to ~30 deg off square
+        still hold: pgswarm.grasp). No pose clear of the walls: the square one."""
+        cfg = self.config
+        normal = np.asarray(normal, float)
+        xy = np.asarray(xy, float)
+        ahead = math.atan2(normal[1], normal[0])
+        half = np.asarray(self.layout.arena, float) / 2 - BASE_RADIUS - cfg.corner_clearance
+        skews = (0.0, cfg.corner_skew / 2, -cfg.corner_skew / 2, cfg.corner_skew, -cfg.corner_skew)
+        turns = (0.0, *(sign * k * math.radians(15) for k in range(1, 7) for sign in (1, -1)))
+        for skew in skews:
+            reach = ahead + skew
+            waist = xy - cfg.place_reach * np.array([math.cos(reach), math.sin(reach)])
+            for turn in turns:
+                h = reach + turn
+                centre = waist - ARM_BASE[0] * np.array([math.cos(h), math.sin(h)])
+                if np.all(np.abs(centre) <= half):
+                    return (float(centre[0]), float(centre[1]), float(wrap(h)))
+        centre = xy - (cfg.place_reach + ARM_BASE[0]) * normal
+        return (float(centre[0]), float(centre[1]), ahead)
+
+    def _dock_facing(self, normal: np.ndarray, xy: np.ndarray) -> Generator[None, None, bool]:
+        """Dock at :meth:`_facing` for reaching ``xy`` along ``normal``, the arm ready
+        (:class:`~pgswarm.grasp.Ready`) toward it: before driving when the base will face along
+        ``normal`` (the arm ahead never sweeps sideways into the wall), after docking when it
+        is turned in a corner (then ahead of the base would be the side wall). False: the
+        dock timed out."""
+        goal = self._facing(normal, xy)
+        # turned: the brick is not dead ahead of the docked base (more than the skew allows)
+        x, y, h = goal
+        bearing = math.atan2(float(xy[1]) - y, float(xy[0]) - x) - h
+        turned = abs(wrap(bearing)) > self.config.corner_skew + 1e-6
+        free = self.holding() is None
+        if free and not turned:
+            ready = Ready(self.robot, self.kin, self.grasp, self.dt, self.config.place_reach)
+            yield from self._run_skill(ready)
+        if not (yield from self._dock(goal)):
+            return False
+        if free and turned:
+            x, y, h = self.pose()
+            dx, dy = float(xy[0]) - x, float(xy[1]) - y
+            local = (math.cos(h) * dx + math.sin(h) * dy, -math.sin(h) * dx + math.cos(h) * dy)
+            bearing = math.atan2(local[1] - ARM_BASE[1], local[0] - ARM_BASE[0])
+            yield from self._run_skill(
+                Ready(self.robot, self.kin, self.grasp, self.dt, 0.09, bearing=bearing)
+            )
+        return True
 
     def _dock_pose(self, area: Area, slot_xy: np.ndarray) -> tuple[float, float, float]:
         """Base pose that puts ``slot_xy`` dead ahead of the waist at ``place_reach``, facing

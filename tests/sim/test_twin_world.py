@@ -399,6 +399,23 @@ def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, tipped
     assert not world.scene.warnings()
 
 
+@pytest.mark.parametrize(
+    ("xy", "yaw"), [((-1.09, -0.92), 0.0), ((1.12, 0.9), 0.0), ((1.1, -0.93), 0.0)]
+)
+def test_a_brick_in_a_corner_is_picked(layout, xy, yaw) -> None:
+    """A brick 8-11 cm from two walls: docked square to the nearer one the base would stand in
+    the other; it turns toward the side wall (and reaches a little skewed) instead, clear of
+    both walls, and picks from there."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=2)
+    world.set_brick(0, *xy, yaw)
+    skills = world.robot("r0")
+    delivered = collect_in(world, "green", "field", "area3", 1, 120.0, 0)
+    assert delivered == 1, skills.events
+    assert "from the wall" in next(e.detail for e in skills.events if e.kind == "picked")
+    assert world.area_counts()[("area3", "green")] == 1
+    assert not world.scene.warnings()
+
+
 def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> None:
     """A green brick shoved into area3 blocks the way to area1 (the base stands over area3 to
     place there): the robot filling area1 takes it out to the field first, then delivers."""
