@@ -261,6 +261,9 @@ class Pick(ArmSkill):
             is skewed or out of reach), or None to grasp from where the robot stands.
         carry: end in the carry pose (True) or lifted above where the brick lay (False: next to
             a wall the base backs off first, then :class:`Carry` swings the arm round).
+        keep_clear: maps the grasp point (3,) in the robot frame [m] to where to grasp instead
+            (the caller's walls: the gripper link is 15 mm deep either side of the tool point),
+            or None to grasp at the brick's centre.
         (others: as :class:`ArmSkill`.)
 
     After SUCCESS the brick is held in the carry pose; ``width`` is the grasped width [m] (the
@@ -278,11 +281,13 @@ class Pick(ArmSkill):
         dt: float = 0.02,
         approach: Approach | None = None,
         carry: bool = True,
+        keep_clear: Callable[[np.ndarray], np.ndarray] | None = None,
     ):
         super().__init__(robot, kinematics, config, dt)
         self.estimate = estimate
         self.approach = approach
         self.carry = carry
+        self.keep_clear = keep_clear
         self.width: float | None = None
         self.held_gap: float | None = None
         self.held_z: float = BRICK_SIZE[2] / 2
@@ -316,6 +321,8 @@ class Pick(ArmSkill):
             if est is None:
                 raise _SkillError("missed", "no brick estimate")
             grasp = np.array([est.x, est.y, est.z + cfg.grasp_height])
+            if self.keep_clear is not None:
+                grasp = self.keep_clear(grasp)
             above = grasp + np.array([0.0, 0.0, cfg.approach_height])
             q_above = self.kin.require_top_down(above, self._q())
             self.robot.open_gripper()

@@ -19,8 +19,12 @@ Skills, one control period per call:
   docks square to the row (facing the wall, the brick dead ahead of the waist), grasps from
   there and backs off before turning; driving round a brick against the wall would sweep the
   arm into it. A brick lying on its side (19.2 mm across, less than the closed gripper) is
-  taken across its long side, end face to end face, and placed on its side. A brick within
-  ``wall_pick`` of an arena wall is picked the same way as one in a row, facing the wall.
+  taken across its long side, end face to end face, and placed on its side; one whose end
+  points at a wall within ``wall_tip`` (a finger cannot get between them) is first tipped
+  onto its flat face (:class:`~pgswarm.grasp.TipOver`, docked facing the wall). A brick
+  within ``wall_pick`` of an arena wall is picked the same way as one in a row, facing the
+  wall; in a corner the docked base turns toward the side wall (the arm reaching out
+  sideways) and reaches up to ``corner_skew`` off square, so it stands clear of both walls.
   Physics grasp: the brick is held by friction only. While a brick is
   held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
 - :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
@@ -145,6 +149,10 @@ class SkillsConfig:
     max_skew: float = math.radians(8.0)
     wall_clearance: float = 0.01
     wall_pick: float = 0.1
+    wall_grasp_clearance: float = 0.021
+    """A pick grasps no nearer an arena wall than this [m]: the gripper link (15 mm deep
+    either side of the tool point) plus the pose estimate's error; measured, a brick on its
+    side touching the north wall was missed 5 times in 5 with the link against the wall."""
     corner_clearance: float = 0.02
     """A base docking to pick next to a wall keeps this gap from the walls beside it [m]
     (:meth:`RobotSkills._facing`: in a corner it turns toward the side wall)."""
@@ -830,6 +838,7 @@ class RobotSkills:
             self.dt,
             approach=approach,
             carry=docked is None,  # docked: back off before the arm swings round
+            keep_clear=self._clear_of_walls,
         )
         ok = yield from self._run_skill(pick)
         if docked is not None:
@@ -864,6 +873,20 @@ class RobotSkills:
             )
             yield from self._run_skill(Retreat(self.robot, self.kin, self.grasp, self.dt))
         return ok
+
+    def _clear_of_walls(self, point: np.ndarray) -> np.ndarray:
+        """A grasp point (3,) in the robot frame [m] moved, where needed, to keep the gripper
+        link ``wall_grasp_clearance`` [m] from every arena wall (by the pose estimate): a brick
+        lying against a wall is grasped off its centre, the pads on its ends still."""
+        x, y, h = self.pose()
+        c, s = math.cos(h), math.sin(h)
+        world = np.array([x + c * point[0] - s * point[1], y + s * point[0] + c * point[1]])
+        limit = np.asarray(self.layout.arena, float) / 2 - self.config.wall_grasp_clearance
+        shift = np.clip(world, -limit, limit) - world
+        if not shift.any():
+            return point
+        local = np.array([c * shift[0] + s * shift[1], -s * shift[0] + c * shift[1]])
+        return np.array([point[0] + local[0], point[1] + local[1], point[2]])
 
     def _pointing_at_wall(self, seen: BrickObservation) -> np.ndarray | None:
         """(2,) outward normal of the wall within ``wall_tip`` [m] of brick ``seen`` that its

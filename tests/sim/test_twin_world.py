@@ -366,21 +366,23 @@ def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
 
 
 @pytest.mark.parametrize(
-    ("quat", "half", "tipped"),
+    ("quat", "half", "gap", "tipped"),
     [
-        ((math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0), 0.0318, True),  # its end at the wall
-        ((0.5, -0.5, 0.5, 0.5), 0.0096, False),  # its long side along the wall
+        ((math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0), 0.0318, 0.01, True),  # its end at the wall
+        ((0.5, -0.5, 0.5, 0.5), 0.0096, 0.01, False),  # its long side along the wall
+        ((0.5, -0.5, 0.5, 0.5), 0.0096, 0.0014, False),  # ... touching it
     ],
 )
-def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, tipped) -> None:
-    """A green on its side 1 cm off the south wall. End on to the wall, one finger of the
-    end-to-end grasp cannot get between brick and wall: the robot docks facing the wall, tips
-    it flat and picks it across its 31.8 mm side. Long side along the wall, it is approached
-    and taken end to end as in the open."""
+def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, gap, tipped) -> None:
+    """A green on its side 1 cm off the south wall (or touching it). End on to the wall, one
+    finger of the end-to-end grasp cannot get between brick and wall: the robot docks facing
+    the wall, tips it flat and picks it across its 31.8 mm side. Long side along the wall, it
+    is approached and taken end to end as in the open, the grasp moved off the brick's centre
+    so that the gripper link (15 mm deep) clears the wall."""
     world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=0)
     brick = world.scene.brick("green_0")
     qpos = world.scene.data.qpos
-    qpos[brick.qpos : brick.qpos + 3] = (0.6, -layout.arena[1] / 2 + 0.01 + half, 0.0159 + 1e-4)
+    qpos[brick.qpos : brick.qpos + 3] = (0.6, -layout.arena[1] / 2 + gap + half, 0.0159 + 1e-4)
     qpos[brick.qpos + 3 : brick.qpos + 7] = quat
     mujoco.mj_forward(world.scene.model, world.scene.data)
     for _ in range(10):
