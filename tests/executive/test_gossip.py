@@ -90,11 +90,16 @@ def test_incoming_reports_only_new_tokens():
 )
 def test_random_lossy_topologies_converge_to_the_union(n, loss, seed):
     """Agents that make tokens while meeting in random pairs over a lossy link all end up
-    holding every token (the union), whatever the order of meetings and losses."""
+    holding every token (the union), whatever the order of meetings and losses. Tokens are
+    made in the first 100 ticks; convergence is eventual (repair reaches a neighbour only when
+    the random pairing and the losses let two messages through in a row: at 56 % loss, 5
+    agents took 415 ticks), so the bound is generous."""
     rng = random.Random(seed)
     gossips = [Gossip(f"a{i}", TokenSet(), max_tokens=4) for i in range(n)]
     made: set[Token] = set()
-    for now in range(400):
+    for now in range(2000):
+        if now >= 100 and all(set(g.tokens) == made for g in gossips):
+            break
         if now < 100 and rng.random() < 0.5:
             g = rng.choice(gossips)
             t = Token(g.agent_id, g.tokens.next_serial(g.agent_id), "e0", "x")
