@@ -83,6 +83,7 @@ from enum import Enum
 
 import numpy as np
 
+from pgswarm.behaviors.row_watch import RowWatch
 from pgswarm.core.skills import FIELD, SLOT_FREE, SLOT_OCCUPIED, SLOT_UNSEEN, Sighting, Skills
 from pgswarm.core.status import Status
 from pgswarm.errors import ConfigError, choices
@@ -114,14 +115,6 @@ CONFIRM_TIME = 6.0
 halted: longer than the ~5 s over which the pose estimate's error is
 correlated, so that one bad pose (a brick seen 4-6 cm off at the end of its row) does not
 pull a seated brick out of a finished row."""
-SHORT_VIEWS = 5
-"""A row behind the destination counts as short of a colour (:meth:`Collect.short`) after
-this many whole views of it (``Skills.row_view``, one per LOOK_EVERY) holding some bricks of
-that colour but fewer than its slots, none of the views between showing it full..."""
-SHORT_TIME = 10.0
-"""... spanning at least this long [s]: twice the ~5 s over which the pose estimate's error
-is correlated, so that one bad pose (the rows are 75 mm apart) does not make a full row look
-short."""
 
 
 NEVER = -(1 << 40)
@@ -239,10 +232,7 @@ class Collect:
             self._watched = tuple(
                 a for a in skills.areas() if destination in self._rows_in_front(skills, a)
             )
-        self._short_time = _ticks(SHORT_TIME, dt)
-        # (area, colour) -> (behaviour tick of the first view of the streak, views in it)
-        self._short_streak: dict[tuple[str, str], tuple[int, int]] = {}
-        self._short_found: list[tuple[str, dict[str, int]]] = []
+        self._row_watch = RowWatch(skills, self._watched, dt)
 
     def observed(self) -> int:
         """Successes that the robot's own sensing shows reached: the destination's slot count
@@ -272,8 +262,7 @@ class Collect:
         """(area, {colour: bricks seen}) of each row behind the destination that the robot's
         views show short of some colour (module doc), found since the last call: the latest
         whole view, at every look (once a second) while the row stays so."""
-        out, self._short_found = self._short_found, []
-        return out
+        return self._row_watch.found()
 
     @classmethod
     def from_params(
@@ -709,29 +698,8 @@ class Collect:
         return (pts[0], pts[1])
 
     def _watch_rows(self) -> None:
-        """Count what the robot sees of each watched row now (``Skills.row_view``): a whole
-        view of the row full of one colour ends its streaks of short views; otherwise each
-        colour it holds (fewer than the slots) adds to that colour's streak. A view that is
-        not whole changes nothing."""
-        for area in self._watched:
-            view = self.skills.row_view(area)
-            if view is None:
-                continue
-            size = len(self.skills.slots(area))
-            if any(n >= size for n in view.values()):
-                for colour in BRICK_COLORS:  # full of one colour: not short
-                    self._short_streak.pop((area, colour), None)
-                continue
-            short = False
-            for colour in BRICK_COLORS:
-                key = (area, colour)
-                if view.get(colour, 0) == 0:
-                    continue  # a colour the row does not hold says nothing of it
-                first, views = self._short_streak.get(key, (self._clock, 0))
-                self._short_streak[key] = (first, views + 1)
-                short |= views + 1 >= SHORT_VIEWS and self._clock - first >= self._short_time
-            if short:
-                self._short_found.append((area, dict(view)))
+        """Count what the robot sees of each watched row now (:class:`RowWatch`)."""
+        self._row_watch.look(self._clock)
 
     def _look_at_slots(self) -> None:
         """Merge what the camera sees of the destination's slots now into the belief (any

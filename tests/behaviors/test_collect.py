@@ -398,7 +398,8 @@ def test_rows_behind_the_destination_seen_short_for_a_while_are_reported() -> No
     least SHORT_TIME; views that are not whole (None) neither count nor break the streak; a
     view of the row full ends it. Full rows (of one colour) are never reported. Filling area1 (nothing behind) or emptying watches
     nothing."""
-    from pgswarm.behaviors.collect import LOOK_EVERY, SHORT_TIME, SHORT_VIEWS
+    from pgswarm.behaviors.collect import LOOK_EVERY
+    from pgswarm.behaviors.row_watch import SHORT_TIME, SHORT_VIEWS
 
     layout = load_scenario("brick_layering").layout("physical")
     world = FlatWorld(layout, seed=0)
