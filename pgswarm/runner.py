@@ -483,6 +483,8 @@ class _Counted:
 
 def _counting(factory: BehaviorFactory, sink: list[tuple[str, str]]) -> BehaviorFactory:
     def make(name: str, params: Mapping[str, str]) -> Behavior:
+        if name != "collect":  # (inspect_rows: its success is no delivery)
+            return factory(name, params)
         key = (params.get("destination", name), params.get("item", ""))
         return _Counted(factory(name, params), key, sink)
 
@@ -554,7 +556,10 @@ class _Swarm:
         seq = np.random.SeedSequence([self.opts.seed, 1, index])
         skills = self.world.robot(robot_id)
         factory = _counting(make_factory(skills, int(seq.generate_state(1)[0])), self.sink)
-        kwargs: dict[str, Any] = {"group_assignment": self.opts.group_assignment}
+        kwargs: dict[str, Any] = {
+            "group_assignment": self.opts.group_assignment,
+            "inspect_goal": True,
+        }
         if self.opts.p_switch_groups is not None:
             kwargs["p_switch_groups"] = self.opts.p_switch_groups
         self.agents[robot_id] = Agent(

@@ -16,11 +16,11 @@ took out of a row since the last call, other than the bricks its own action is t
 out (its source area's item). The executive turns each into a removal token of the action that
 fills that row with that colour, so that the swarm's counts follow the world down as well as up.
 
-Optional: ``short() -> list[tuple[str, str]]``, the (area, colour) of rows that the robot's own
-views show holding fewer bricks of that colour than the row has slots (collect(): rows behind its
-destination, seen short for a while). The executive takes one brick off the count of a complete
-action that fills that row with that colour, so a row knocked short after it was finished is
-refilled.
+Optional: ``short() -> list[tuple[str, dict[str, int]]]``, (area, {colour: bricks seen}) of rows
+the robot's own whole views show (collect(): rows behind its destination seen short for a while;
+inspect_rows: every row, steady, in the last look before the agent is done). The executive takes
+such a view as a sensor report of that row when it changes the state, so a row knocked short
+after it was finished is refilled (pgswarm/executive/README.md).
 """
 
 from __future__ import annotations

@@ -17,6 +17,7 @@ import numpy as np
 
 from pgswarm.behaviors.base import Behavior, BehaviorFactory
 from pgswarm.behaviors.collect import Collect
+from pgswarm.behaviors.inspect_rows import InspectRows
 from pgswarm.core.skills import Skills
 from pgswarm.errors import ConfigError, choices
 
@@ -74,6 +75,7 @@ def behavior_specs() -> dict[str, BehaviorSpec]:
 register_behavior(
     "collect", Collect.from_params, ("item", "source", "destination"), ("source", "destination")
 )
+register_behavior("inspect_rows", InspectRows.from_params, ())
 
 
 def make_factory(skills: Skills, seed: int) -> BehaviorFactory:

@@ -273,7 +273,9 @@ def run_agent(
         seq = np.random.SeedSequence([seed, 1, index])
         factory = make_factory(skills, int(seq.generate_state(1)[0]))
         log = EventLog(enabled=True)
-        agent = Agent(entry.name, program, factory, index=index, seed=seed, log=log)
+        agent = Agent(
+            entry.name, program, factory, index=index, seed=seed, log=log, inspect_goal=True
+        )
 
         def my_pose() -> tuple[float, float, float, float]:
             x, y, yaw = skills.pose()

@@ -169,6 +169,12 @@ class Skills(Protocol):
         colour is then free); None: any brick does."""
         ...
 
+    @property
+    def counts_rows(self) -> bool:
+        """Whether :meth:`row_view` can ever count a row (False: the world's rows change only
+        by the robots' counted actions, and it always returns None)."""
+        ...
+
     def row_view(self, area: str) -> dict[str, int] | None:
         """Bricks of each colour seen lying seated in ``area`` now, {colour: n}, when the
         robot sees the whole row well enough to count it (every slot in view, near enough,

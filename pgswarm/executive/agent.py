@@ -63,7 +63,10 @@ class Agent:
     of this agent's random draws (mixed with ``index``, so one seed for the whole swarm is fine);
     p_switch_groups: P_switchGroups in [0, 1]; group_assignment: 'random' or 'round-robin';
     log: run log (None: no logging); max_iterations: loop iterations per tick at most;
-    max_tokens: tokens per radio message at most.
+    max_tokens: tokens per radio message at most; inspect_goal: before the agent counts itself
+    done, its robot takes a last look at the rows (the ``inspect_rows`` behaviour, which
+    succeeds at once where the skills cannot count rows): a row seen short is a sensor report
+    and the agent replans instead of finishing.
     """
 
     def __init__(
@@ -79,6 +82,7 @@ class Agent:
         log: EventLog | None = None,
         max_iterations: int = 8,
         max_tokens: int = 32,
+        inspect_goal: bool = False,
     ) -> None:
         if group_assignment not in GROUP_ASSIGNMENTS:
             raise ConfigError(
@@ -119,6 +123,9 @@ class Agent:
         self._short: Callable[[], list[tuple[str, dict[str, int]]]] | None = None  # its short()
         self._observed_sent: dict[tuple[str, str], int] = {}
         self._unsolvable_logged = False
+        self.inspect_goal = inspect_goal
+        self._inspection: Behavior | None = None  # the running inspect_rows, if any
+        self._inspected: object | None = None  # the state object the last inspection passed
         # M_pred, grounded: atoms, their truth values and which counts each one reads.
         self._preds = program.mappings.ground_predicates()
         self._truth = [False] * len(self._preds)
@@ -284,6 +291,11 @@ class Agent:
             self._goal_state = state
             self._goal = self.program.goal_holds(state)
         done = self._goal
+        if not done and self._inspection is not None:
+            self._inspection.stop()
+            self._inspection = None
+        elif done and self.inspect_goal and not self._inspected_state(state, now):
+            done = False
         if done != self.done:
             self.done = done
             if done:
@@ -295,7 +307,39 @@ class Agent:
     def stop(self) -> None:
         """The robot leaves the swarm (or the run ends): stop its running behaviour."""
         self._stop_behavior()
+        if self._inspection is not None:
+            self._inspection.stop()
+            self._inspection = None
         self.current_action = None
+
+    def _inspected_state(self, state: object, now: int) -> bool:
+        """[choice] Whether the robot's last look at the rows (``inspect_goal``) has passed
+        for ``state`` (the state object in which the goal holds): one tick of the
+        ``inspect_rows`` behaviour otherwise, its rows seen short taken as sensor reports
+        (``_row_seen``: a report that changes the state makes the goal fail and the agent
+        replan). A state passed once is not inspected again."""
+        if self._inspected is state:
+            return True
+        if self._inspection is None:
+            self._stop_behavior()
+            self.current_action = None
+            self._inspection = self.make_behavior("inspect_rows", {})
+            if self.log is not None:
+                self.log.record(now, self.agent_id, "inspect", f"epoch={self.record.id}")
+        status = self._inspection.tick()
+        short = getattr(self._inspection, "short", None)
+        taken = False
+        if short is not None:
+            for area, view in short():
+                taken |= self._row_seen(area, view, now)
+        if status is Status.RUNNING and not taken:
+            return False
+        self._inspection.stop()
+        self._inspection = None
+        if taken:  # the state changes (next Evaluate): not done; a new state gets a new look
+            return False
+        self._inspected = state
+        return True
 
     def _run(self, now: int) -> None:
         self._ready = None
@@ -421,7 +465,7 @@ class Agent:
                         now, self.agent_id, "removal", f"{ground.key} epoch={token.epoch}"
                     )
 
-    def _row_seen(self, area: str, view: Mapping[str, int], now: int) -> None:
+    def _row_seen(self, area: str, view: Mapping[str, int], now: int) -> bool:
         """[choice] The robot's own whole view of a row ({world colour: bricks}; collect's row
         watch: a row behind its destination seen short for a while) counts as a sensor report
         of that one area when it would change the state, e.g. the initial state says
@@ -430,11 +474,11 @@ class Agent:
         paper's external sensor, and the report is relayed to the swarm with the tokens.
         A view that changes nothing is dropped (a fresh report is evaluated until the next
         replan, so an idle one would freeze the area's predicates), and so is one while an
-        external report is fresh (it may cover more areas)."""
+        external report is fresh (it may cover more areas). Returns whether it was taken."""
         if self._reading is not None or now <= self._last_reading_time:
-            return
+            return False
         if now <= self.record.sensed_at:
-            return
+            return False
         colours = sorted(set(self.program.mappings.objects.values()) | set(view))
         counts = {(area, c): int(view.get(c, 0)) for c in colours}
         reading = SensorReading(now, counts, by_robot=True)
@@ -446,11 +490,12 @@ class Agent:
         finally:
             self._reading, self._reading_totals = None, {}
         if after == before:
-            return
+            return False
         if self.log is not None:
             seen = " ".join(f"{c}={n}" for (_, c), n in sorted(reading.counts.items()) if n)
             self.log.record(now, self.agent_id, "row", f"{area} {seen or 'empty'}")
         self.sense_external(reading)
+        return True
 
     def _stop_behavior(self) -> None:
         if self._behavior is not None:

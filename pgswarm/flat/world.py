@@ -1009,6 +1009,11 @@ class FlatRobot:
         with ``colour``, only a brick of that colour occupies a slot."""
         return self._world._slot_states(self._row, area, colour)
 
+    @property
+    def counts_rows(self) -> bool:
+        """False: the flat world's rows change only by counted actions."""
+        return False
+
     def row_view(self, area: str) -> dict[str, int] | None:
         """None: the flat world's rows change only by counted actions (Skills.row_view)."""
         self._world._check_area(area)

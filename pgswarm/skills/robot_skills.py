@@ -577,6 +577,11 @@ class RobotSkills:
             self._filled[area] = None
         return out
 
+    @property
+    def counts_rows(self) -> bool:
+        """True: the camera (or oracle) counts a row it sees whole (:meth:`row_view`)."""
+        return True
+
     def row_view(self, area: str) -> dict[str, int] | None:
         """{colour: n} of the bricks seen lying in ``area`` now (attributed to it as
         ``visible_bricks`` does: the nearest row within ``row_apron``, so the pose error does

@@ -2,7 +2,8 @@
 
 Bricks per (area, colour), a collect behaviour that succeeds every ``k`` ticks when the move is
 possible (``observing``: it also reports its destination full, like collect()'s camera;
-``watching``: and the rows behind it short, like collect()'s row watch), fixed
+``watching``: and the rows behind it short, like collect()'s row watch), an inspect_rows
+that looks at every row after ``k`` ticks (for agents built with ``inspect_goal=True``), fixed
 agent positions, a radio and an optional external sensor. Not a physics model:
 only what the executive's loop needs. Tests get the :class:`ToySwarm` class from the ``toy``
 fixture (the suite runs with ``--import-mode=importlib``, so test modules cannot import this).
@@ -110,6 +111,35 @@ class WatchingToyCollect(ObservingToyCollect):
         ]
 
 
+class ToyInspect:
+    """inspect_rows: after ``k`` ticks, every row's bricks by colour (short()) and SUCCESS."""
+
+    name = "inspect_rows"
+
+    def __init__(self, world: ToyWorld, k: int):
+        self.world = world
+        self.k = k
+        self.ticks = 0
+        self._found: list[tuple[str, dict[str, int]]] = []
+
+    def tick(self) -> Status:
+        self.ticks += 1
+        if self.ticks < self.k:
+            return Status.RUNNING
+        self._found = [
+            (a, {c: n for (b, c), n in self.world.areas.items() if b == a and n})
+            for a in self.world.sizes
+        ]
+        return Status.SUCCESS
+
+    def short(self) -> list[tuple[str, dict[str, int]]]:
+        out, self._found = self._found, []
+        return out
+
+    def stop(self) -> None:
+        pass
+
+
 class ToySwarm:
     """Agents in a toy world. positions: agent id -> (x, y) [m]; all in range by default."""
 
@@ -147,6 +177,8 @@ class ToySwarm:
             self.add(f"r{i}", (0.1 * i, 0.0))
 
     def factory(self, name: str, params: Mapping[str, str]) -> Behavior:
+        if name == "inspect_rows":
+            return ToyInspect(self.world, self.k)
         assert name == "collect", name
         cls = (
             WatchingToyCollect

@@ -350,6 +350,30 @@ def test_a_brick_knocked_out_of_a_finished_row_is_put_back(toy, watching):
     assert all("area2-contains" not in e.detail for e in replans[:1])
 
 
+@pytest.mark.parametrize("inspecting", [False, True])
+def test_a_last_row_knocked_short_is_seen_before_the_agents_are_done(toy, inspecting):
+    """The fourth white lands in area4 and one is knocked out at once: the tokens count the
+    last row full. Without the last look the agents are done with area4 short; with it
+    (``inspect_goal``: the robots look at every row before counting themselves done) the view
+    is a sensor report of area4, the swarm replans, refills it and is done with the goal."""
+    swarm = toy("brick_layering", 3, k=3, observing=True, inspect_goal=inspecting)
+    swarm.run_until(lambda: swarm.world.areas.get(("area4", "white"), 0) >= 4, 3000)
+    swarm.world.areas[("area4", "white")] -= 1
+    swarm.world.field["white"] += 1
+    swarm.run_until(swarm.all_done, 3000)
+    rows = swarm.log.of_kind("row")
+    if not inspecting:
+        assert swarm.world.areas[("area4", "white")] == 3 and not rows
+        assert not swarm.log.of_kind("inspect")
+        return
+    assert _filled(swarm) == GOAL
+    assert [e.detail for e in rows][:1] == ["area4 white=3"]
+    inspections = swarm.log.of_kind("inspect")
+    assert len(inspections) >= 2 * len(swarm.agents)  # looked, replanned, looked again
+    done = swarm.log.of_kind("done")
+    assert min(e.tick for e in done) > rows[0].tick
+
+
 def test_a_row_view_that_agrees_with_the_state_is_no_report(toy):
     """A whole view of a row is taken as a sensor report only when it changes the state: a
     full row (state: contains), a row being filled (state: empty) and an empty one are
