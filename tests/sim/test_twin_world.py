@@ -41,6 +41,18 @@ def collect_in(
     return done
 
 
+def _set_pose(world: TwinWorld, name: str, xyz: tuple[float, float, float], quat) -> None:
+    """Put brick ``name`` at ``xyz`` [m] with quaternion ``quat`` (w, x, y, z) and let it
+    settle for 10 ticks."""
+    brick = world.scene.brick(name)
+    qpos = world.scene.data.qpos
+    qpos[brick.qpos : brick.qpos + 3] = xyz
+    qpos[brick.qpos + 3 : brick.qpos + 7] = quat
+    mujoco.mj_forward(world.scene.model, world.scene.data)
+    for _ in range(10):
+        world.step()
+
+
 def test_perception_levels_are_named_and_checked(layout) -> None:
     with pytest.raises(ConfigError, match="levels: 'camera', 'oracle', 'truth'"):
         TwinWorld(layout, robots=1, bricks={}, perception="lidar")
@@ -303,13 +315,8 @@ def test_a_brick_lying_on_its_side_is_taken_end_to_end_and_delivered(layout) -> 
     """On its side a brick is 19.2 mm across, narrower than the closed gripper: the pick takes
     it across its 63.6 mm length and the place sets it down on its side in the row."""
     world = TwinWorld(layout, robots=1, bricks={"red": 1}, seed=1)
-    brick = world.scene.brick("red_0")
-    qpos = world.scene.data.qpos
-    qpos[brick.qpos : brick.qpos + 3] = (0.3, -0.4, 0.0159 + 1e-4)
-    qpos[brick.qpos + 3 : brick.qpos + 7] = (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0)  # about y
-    mujoco.mj_forward(world.scene.model, world.scene.data)
-    for _ in range(10):
-        world.step()
+    about_y = (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0)
+    _set_pose(world, "red_0", (0.3, -0.4, 0.0159 + 1e-4), about_y)
     skills = world.robot("r0")
     delivered = collect_in(world, "red", "field", "area1", 1, 120.0, 0)
     assert delivered == 1, skills.events
@@ -332,14 +339,8 @@ def test_a_brick_on_its_side_in_a_row_in_front_is_taken_out(layout, quat) -> Non
     row the fingers would close on its 19.2 mm across the row and miss, so it is approached
     like a floor brick on its side) and then lays its green."""
     world = TwinWorld(layout, robots=1, bricks={"green": 1, "white": 1}, seed=3)
-    white = world.scene.brick("white_0")
     x, y = (float(v) for v in layout.areas["area4"].slots()[1])
-    qpos = world.scene.data.qpos
-    qpos[white.qpos : white.qpos + 3] = (x, y, 0.0159 + 1e-4)
-    qpos[white.qpos + 3 : white.qpos + 7] = quat
-    mujoco.mj_forward(world.scene.model, world.scene.data)
-    for _ in range(10):
-        world.step()
+    _set_pose(world, "white_0", (x, y, 0.0159 + 1e-4), quat)
     assert world.area_counts()[("area4", "white")] == 1
     skills = world.robot("r0")
     delivered = collect_in(world, "green", "field", "area3", 1, 200.0, 0)
@@ -380,13 +381,7 @@ def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, gap, t
     is approached and taken end to end as in the open, the grasp moved off the brick's centre
     so that the gripper link (15 mm deep) clears the wall."""
     world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=0)
-    brick = world.scene.brick("green_0")
-    qpos = world.scene.data.qpos
-    qpos[brick.qpos : brick.qpos + 3] = (0.6, -layout.arena[1] / 2 + gap + half, 0.0159 + 1e-4)
-    qpos[brick.qpos + 3 : brick.qpos + 7] = quat
-    mujoco.mj_forward(world.scene.model, world.scene.data)
-    for _ in range(10):
-        world.step()
+    _set_pose(world, "green_0", (0.6, -layout.arena[1] / 2 + gap + half, 0.0159 + 1e-4), quat)
     skills = world.robot("r0")
     delivered = collect_in(world, "green", "field", "area3", 1, 120.0, 0)
     assert delivered == 1, skills.events
