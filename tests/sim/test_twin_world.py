@@ -352,20 +352,6 @@ def test_a_brick_on_its_side_in_a_row_in_front_is_taken_out(layout, quat) -> Non
     assert not world.scene.warnings()
 
 
-def test_a_brick_against_a_wall_is_picked_facing_the_wall(layout) -> None:
-    """A brick shoved against the west wall (1.6 cm off it, long side along it): the robot
-    docks facing the wall with the arm ready ahead, picks, backs off, then swings the brick
-    to the carry pose; driving round it would sweep the arm into the wall."""
-    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=2)
-    world.set_brick(0, -layout.arena[0] / 2 + 0.016, 0.195, 0.0)
-    skills = world.robot("r0")
-    delivered = collect_in(world, "green", "field", "area3", 1, 90.0, 0)
-    assert delivered == 1, skills.events
-    assert "from the wall" in next(e.detail for e in skills.events if e.kind == "picked")
-    assert world.area_counts()[("area3", "green")] == 1
-    assert not world.scene.warnings()
-
-
 @pytest.mark.parametrize(
     ("quat", "half", "gap", "tipped"),
     [
@@ -397,14 +383,18 @@ def test_a_brick_on_its_side_against_a_wall_is_picked(layout, quat, half, gap, t
 
 
 @pytest.mark.parametrize(
-    ("xy", "yaw"), [((-1.09, -0.92), 0.0), ((1.12, 0.9), 0.0), ((1.1, -0.93), 0.0)]
+    "xy",
+    [(-1.184, 0.195), (-1.09, -0.92), (1.12, 0.9), (1.1, -0.93)],
+    ids=["west-wall", "corner-sw", "corner-ne", "corner-se"],
 )
-def test_a_brick_in_a_corner_is_picked(layout, xy, yaw) -> None:
-    """A brick 8-11 cm from two walls: docked square to the nearer one the base would stand in
-    the other; it turns toward the side wall (and reaches a little skewed) instead, clear of
-    both walls, and picks from there."""
+def test_a_brick_against_a_wall_or_in_a_corner_is_picked_facing_the_wall(layout, xy) -> None:
+    """A brick shoved against the west wall (1.6 cm off it, long side along it): the robot
+    docks facing the wall with the arm ready ahead, picks, backs off, then swings the brick
+    to the carry pose; driving round it would sweep the arm into the wall. In a corner (8-11
+    cm from two walls), docked square to the nearer wall the base would stand in the other:
+    it turns toward the side wall (and reaches a little skewed) instead, clear of both."""
     world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=2)
-    world.set_brick(0, *xy, yaw)
+    world.set_brick(0, *xy, 0.0)
     skills = world.robot("r0")
     delivered = collect_in(world, "green", "field", "area3", 1, 120.0, 0)
     assert delivered == 1, skills.events
