@@ -28,6 +28,7 @@ if TYPE_CHECKING:
         TipOver,
         grasp_skew,
         grasp_width,
+        on_its_end,
         on_its_side,
     )
 
@@ -51,6 +52,7 @@ __all__ = [
     "TipOver",
     "grasp_skew",
     "grasp_width",
+    "on_its_end",
     "on_its_side",
 ]
 
@@ -76,6 +78,7 @@ _EXPORTS: dict[str, str] = {
     "TipOver": "pgswarm.grasp.skills",
     "grasp_skew": "pgswarm.grasp.skills",
     "grasp_width": "pgswarm.grasp.skills",
+    "on_its_end": "pgswarm.grasp.skills",
     "on_its_side": "pgswarm.grasp.skills",
 }
 

@@ -56,6 +56,7 @@ __all__ = [
     "TipOver",
     "grasp_skew",
     "grasp_width",
+    "on_its_end",
     "on_its_side",
 ]
 
@@ -104,6 +105,13 @@ def on_its_side(estimate: BrickEstimate) -> bool:
     instead of 9.6 mm). Such a brick is only 19.2 mm across its short way, less than the closed
     gripper (30 mm): it can be taken across its long side only (end face to end face)."""
     return estimate.z > BRICK_SIZE[2] / 2 + 0.003
+
+
+def on_its_end(estimate: BrickEstimate) -> bool:
+    """Whether the brick stands on its end (centre half its 63.6 mm length up, within 2 mm):
+    no top-down grasp holds it; it is tipped over first (:class:`TipOver`). A flat brick
+    resting on another (28.8 mm) or one on its side on another (35.1 mm) is not."""
+    return abs(estimate.z - BRICK_SIZE[1] / 2) <= 0.002
 
 
 def grasp_width(estimate: BrickEstimate) -> float:
@@ -627,8 +635,9 @@ class Ready(ArmSkill):
 
 
 class TipOver(ArmSkill):
-    """Tip a brick lying on its side onto its flat face: the closed fingers come down beside
-    its upper half and sweep across it, square to the waist-to-brick line.
+    """Tip a brick lying on its side onto its flat face (or one standing on its end over,
+    with ``height`` 0.05 and ``start`` 0.047): the closed fingers come down beside its upper
+    half and sweep across it, square to the waist-to-brick line.
 
     For a brick on its side whose long axis points at a wall (its end within a few cm of it):
     the only grasp of such a brick is across its length, end face to end face, and one finger

@@ -79,6 +79,7 @@ from pgswarm.grasp import (
     TipOver,
     grasp_skew,
     grasp_width,
+    on_its_end,
     on_its_side,
 )
 from pgswarm.robot import Robot
@@ -780,9 +781,19 @@ class RobotSkills:
             if last is not None and self.robot.time() - last[1] <= self.config.row_memory:
                 row = last[0]
         lying_max = self.config.lying_z_max
+        if seen is not None and on_its_end(seen.local):
+            # Standing on its end: tip it over first, facing the wall near it (or the way the
+            # robot looks at it); then it is picked as it lies.
+            x, y, _ = self.pose()
+            ahead = np.array([seen.x - x, seen.y - y])
+            ahead /= max(float(np.hypot(*ahead)), 1e-9)
+            wall = self._wall_near(seen.x, seen.y)
+            seen = yield from self._tip_over(handle, seen, ahead if wall is None else wall, True)
+            if seen is None:
+                return False
         sideways = seen is not None and on_its_side(seen.local) and seen.z <= lying_max
         if sideways and seen is not None and (wall := self._pointing_at_wall(seen)) is not None:
-            seen = yield from self._tip_over(handle, seen, wall)
+            seen = yield from self._tip_over(handle, seen, wall, False)
             if seen is None:
                 return False
             sideways = on_its_side(seen.local) and seen.z <= lying_max
@@ -912,10 +923,12 @@ class RobotSkills:
         )
 
     def _tip_over(
-        self, handle: int, seen: BrickObservation, normal: np.ndarray
+        self, handle: int, seen: BrickObservation, normal: np.ndarray, on_end: bool
     ) -> Generator[None, None, BrickObservation | None]:
-        """Dock facing the wall with the brick dead ahead, tip it flat (:class:`TipOver`), and
-        return how it is seen now (None, after a ``pick_failed`` note: no dock, or lost)."""
+        """Dock facing along ``normal`` (a wall's, or the way to the brick) with the brick
+        dead ahead, tip it over (:class:`TipOver`: a brick on its side onto its flat face,
+        ``on_end``: one standing on its end onto a side or face), and return how it is seen
+        now (None, after a ``pick_failed`` note: no dock, or lost)."""
         if not (yield from self._dock_facing(normal, np.array([seen.x, seen.y]))):
             self._note(
                 "pick_failed",
@@ -953,19 +966,23 @@ class RobotSkills:
             self.grasp,
             self.dt,
             obstacles=obstacles,
+            **({"height": 0.05, "start": 0.047, "end": 0.02} if on_end else {}),
         )
         ok = yield from self._run_skill(tip)
         yield from self._settle()
         after = next((o for o in self.bricks.observe() if o.handle == handle), None)
-        flat = after is not None and not on_its_side(after.local)
+        if on_end:
+            flat = after is not None and after.z <= self.config.lying_z_max
+        else:
+            flat = after is not None and not on_its_side(after.local)
         self._note(
             "tipped" if ok and flat else "tip_failed",
-            "tipped flat"
+            ("tipped over, off its end" if on_end else "tipped flat")
             if ok and flat
             else (
                 f"{tip.failure}: {tip.detail}"
                 if not ok
-                else "still on its side"
+                else ("still on its end" if on_end else "still on its side")
                 if after
                 else "lost from view"
             ),

@@ -22,6 +22,7 @@ from pgswarm.grasp.skills import (
     Retreat,
     grasp_skew,
     grasp_width,
+    on_its_end,
     on_its_side,
 )
 from pgswarm.scenario import load_scenario
@@ -86,6 +87,16 @@ def test_grasp_width_and_skew() -> None:
     assert grasp_skew(along) == pytest.approx(0.3)
     assert grasp_skew(across) == pytest.approx(0.2)
     assert grasp_skew(BrickEstimate(0.25, -0.1, 0.0096, radial + math.pi)) == pytest.approx(0.0)
+
+
+def test_on_its_end_tells_standing_from_resting_on_another_brick() -> None:
+    """On its end the centre is half the 63.6 mm length up; a flat brick on a flat one is at
+    28.8 mm, one on its side on a flat one at 35.1 mm."""
+    assert on_its_end(BrickEstimate(0.25, 0.0, BRICK_SIZE[1] / 2, 0.0))
+    assert on_its_end(BrickEstimate(0.25, 0.0, BRICK_SIZE[1] / 2 - 0.0015, 0.0))  # tilted
+    assert not on_its_end(BrickEstimate(0.25, 0.0, BRICK_SIZE[2] * 1.5, 0.0))
+    assert not on_its_end(BrickEstimate(0.25, 0.0, BRICK_SIZE[2] + BRICK_SIZE[0] / 2, 0.0))
+    assert not on_its_end(BrickEstimate(0.25, 0.0, BRICK_SIZE[2] / 2, 0.0))
 
 
 def test_on_its_side_tells_the_resting_heights_apart() -> None:

@@ -403,6 +403,24 @@ def test_a_brick_against_a_wall_or_in_a_corner_is_picked_facing_the_wall(layout,
     assert not world.scene.warnings()
 
 
+@pytest.mark.parametrize("xy", [(-0.21, 0.98), (0.5, -0.97)], ids=["area1-end", "south-wall"])
+def test_a_brick_standing_on_its_end_is_tipped_over_then_picked(layout, xy) -> None:
+    """A green standing on its end (centre 31.8 mm up) next to a wall: no top-down grasp
+    holds it (the fingers close across its middle and it topples out of them). The robot
+    docks facing the wall, tips it over with the closed fingers above its centre, and picks it
+    as it lies, in one attempt, without letting it fall anywhere."""
+    world = TwinWorld(layout, robots=1, bricks={"green": 1}, seed=1)
+    _set_pose(world, "green_0", (*xy, 0.0318 + 1e-4), (math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0))
+    skills = world.robot("r0")
+    delivered = collect_in(world, "green", "field", "area3", 1, 120.0, 0)
+    assert delivered == 1, skills.events
+    kinds = [e.kind for e in skills.events]
+    assert kinds.index("tipped") < kinds.index("picked") and kinds.count("picked") == 1
+    assert next(e.detail for e in skills.events if e.kind == "picked").startswith("in 1 attempt")
+    assert world.area_counts()[("area3", "green")] == 1
+    assert not world.scene.warnings()
+
+
 def test_a_stray_brick_in_a_row_in_front_is_taken_back_to_the_field(layout) -> None:
     """A green brick shoved into area3 blocks the way to area1 (the base stands over area3 to
     place there): the robot filling area1 takes it out to the field first, then delivers."""
