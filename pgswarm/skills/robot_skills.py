@@ -21,10 +21,13 @@ Skills, one control period per call:
   arm into it. A brick lying on its side (19.2 mm across, less than the closed gripper) is
   taken across its long side, end face to end face, and placed on its side; one whose end
   points at a wall within ``wall_tip`` (a finger cannot get between them) is first tipped
-  onto its flat face (:class:`~pgswarm.grasp.TipOver`, docked facing the wall). A brick
+  onto its flat face (:class:`~pgswarm.grasp.TipOver`, docked facing the wall); one standing
+  on its end (no top-down grasp holds it) is tipped over the same way first. A brick
   within ``wall_pick`` of an arena wall is picked the same way as one in a row, facing the
   wall; in a corner the docked base turns toward the side wall (the arm reaching out
-  sideways) and reaches up to ``corner_skew`` off square, so it stands clear of both walls.
+  sideways) and reaches up to ``corner_skew`` off square, so it stands clear of both walls;
+  the grasp point keeps ``wall_grasp_clearance`` from every wall (off the brick's centre for
+  one lying against a wall), so the gripper link clears it.
   Physics grasp: the brick is held by friction only. While a brick is
   held the base turns and accelerates more gently (``carry_*``), so it does not swing round.
 - :meth:`place` judges a release by the finger gap; if the fingers lost the brick late in the
