@@ -935,7 +935,7 @@ class RobotSkills:
         if not (yield from self._dock_facing(normal, np.array([seen.x, seen.y]))):
             self._note(
                 "pick_failed",
-                "could not dock at the wall to tip it flat",
+                "could not dock to tip it over",
                 colour=seen.colour,
                 brick=handle,
             )
