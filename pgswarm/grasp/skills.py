@@ -635,9 +635,9 @@ class Ready(ArmSkill):
 
 
 class TipOver(ArmSkill):
-    """Tip a brick lying on its side onto its flat face (or one standing on its end over,
-    with ``height`` 0.05 and ``start`` 0.047): the closed fingers come down beside its upper
-    half and sweep across it, square to the waist-to-brick line.
+    """Tip a brick lying on its side onto its flat face (or, ``standing``, one on its end
+    over): the closed fingers come down beside its upper half and sweep across it, square to
+    the waist-to-brick line.
 
     For a brick on its side whose long axis points at a wall (its end within a few cm of it):
     the only grasp of such a brick is across its length, end face to end face, and one finger
@@ -653,6 +653,9 @@ class TipOver(ArmSkill):
         start, end: lateral tool offsets from the brick's centre at the start (clear of the
             brick: its half width 9.6 mm plus the closed pad's outer face 20 mm) and the end of
             the sweep, on the far side [m].
+        standing: the brick stands on its end (centre 31.8 mm up): ``height``, ``start`` and
+            ``end`` become 50 mm (pads from 41.6 mm, above the centre), 47 mm (its footprint's
+            half diagonal 18.6 mm plus the pad's 20 mm and a margin) and 20 mm.
     (others: as :class:`ArmSkill`.) ``direction`` is the unit (2,) sweep direction used.
     """
 
@@ -667,13 +670,14 @@ class TipOver(ArmSkill):
         height: float = 0.03,
         start: float = 0.04,
         end: float = 0.025,
+        standing: bool = False,
     ):
         super().__init__(robot, kinematics, config, dt)
         self.estimate = estimate
         self.obstacles = obstacles or (lambda: [])
-        self.height = height
-        self.start = start
-        self.end = end
+        self.height, self.start, self.end = (
+            (0.05, 0.047, 0.02) if standing else (height, start, end)
+        )
         self.direction: np.ndarray | None = None
 
     def _run(self) -> Iterator[None]:

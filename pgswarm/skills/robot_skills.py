@@ -969,7 +969,7 @@ class RobotSkills:
             self.grasp,
             self.dt,
             obstacles=obstacles,
-            **({"height": 0.05, "start": 0.047, "end": 0.02} if on_end else {}),
+            standing=on_end,
         )
         ok = yield from self._run_skill(tip)
         yield from self._settle()
